@@ -1,0 +1,230 @@
+"""The four plugin interfaces and the arrays that flow between them (batch axis first, SI units).
+
+One control period of an episode is::
+
+    obs = robot.sense();  ref = planner.plan(obs);  cmd = controller.control(ref, obs);  robot.act(cmd)
+
+Every array has a leading batch axis B: B episodes of one scenario, with B parameter sets, step
+together.  Angles are radians, counter-clockwise from +x, wrapped to (-pi, pi].
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+
+from .params import Params, coerce_params, stack
+
+Array = np.ndarray
+CommandKind = Literal["torque", "wheel_speed"]
+
+
+@dataclass
+class Observation:
+    """What a robot tells planner and controller: odometry, not the true pose."""
+
+    t: Array  # (B,) s
+    pose: Array  # (B, 3) odometry estimate x, y, theta
+    velocity: Array  # (B, 2) measured v (m/s), omega (rad/s) from the encoders
+    ir: Array  # (B, K) IR ranges, m; ir_max where nothing is seen
+    ir_angles: Array  # (B, K) sensor directions relative to the heading, rad
+    ir_max: Array  # (B,) sensor range, m
+    goal: Array  # (B, 2) goal position, m
+
+    @property
+    def front(self) -> Array:
+        """Front distance: sensor S1."""
+        return self.ir[:, 0]
+
+    @property
+    def right(self) -> Array:
+        """Right distance: min(S2, S3)."""
+        return np.minimum(self.ir[:, 1], self.ir[:, 2])
+
+    @property
+    def left(self) -> Array:
+        """Left distance: min(S4, S5)."""
+        return np.minimum(self.ir[:, 3], self.ir[:, 4])
+
+
+@dataclass
+class Reference:
+    """A planner's output: the speed and heading the motion controllers should track."""
+
+    v: Array  # (B,) m/s
+    theta: Array  # (B,) rad
+    extras: dict[str, Array] = field(default_factory=dict)  # (B,) diagnostics, recorded
+
+
+@dataclass
+class Command:
+    """A controller's output, right wheel first: torques (N m) or wheel speeds (rad/s)."""
+
+    values: Array  # (B, 2) [right, left]
+    kind: CommandKind = "torque"
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """The limits a controller and planner need to know, per episode (B,)."""
+
+    tau_max: Array  # N m per wheel
+    v_max: Array  # m/s
+    wheel_radius: Array  # m
+    half_track: Array  # m
+    accepts: CommandKind
+
+
+@dataclass(frozen=True)
+class Context:
+    """What every plugin receives at reset: the world it runs in, its limits and the period."""
+
+    world: Any  # fapf_core.world.World
+    spec: RobotSpec
+    dt: float
+    batch: int
+
+
+class Plugin(ABC):
+    """Common shape of every plugin: a unique name, a one-line summary, one parameter model."""
+
+    kind: ClassVar[str]
+    name: ClassVar[str]
+    summary: ClassVar[str]
+    Params: ClassVar[type[Params]]
+
+
+class BatchPlugin(Plugin):
+    """A plugin built with B parameter sets; `self.p` holds them stacked as (B,) arrays."""
+
+    def __init__(self, params: Any = None, *, seed: int | None = None) -> None:
+        self.params: list[Params] = coerce_params(type(self).Params, params, source=self.name)
+        self.p = stack(self.params)
+        self.batch = len(self.params)
+        self.rng = np.random.default_rng(seed)
+
+
+class Planner(BatchPlugin):
+    """Turns an observation into a speed and heading reference."""
+
+    kind: ClassVar[str] = "planner"
+
+    @abstractmethod
+    def reset(self, ctx: Context) -> None:
+        """Start B new episodes in `ctx.world`."""
+
+    @abstractmethod
+    def plan(self, obs: Observation) -> Reference:
+        """One planning step."""
+
+
+class Controller(BatchPlugin):
+    """Turns a reference and an observation into wheel commands."""
+
+    kind: ClassVar[str] = "controller"
+
+    @abstractmethod
+    def reset(self, ctx: Context) -> None:
+        """Clear internal state (integrators, previous errors) for B new episodes."""
+
+    @abstractmethod
+    def control(self, ref: Reference, obs: Observation) -> Command:
+        """One control step."""
+
+
+@dataclass
+class Truth:
+    """What only the simulator (or an external tracker) knows: recorded, never seen by plugins."""
+
+    pose: Array  # (B, 3)
+    collided: Array  # (B,) bool, footprint overlaps an obstacle
+    clearance: Array  # (B,) m, footprint to the nearest obstacle (negative when overlapping)
+
+
+class Robot(BatchPlugin):
+    """A simulated or physical robot stepping B episodes of one scenario."""
+
+    kind: ClassVar[str] = "robot"
+
+    @abstractmethod
+    def reset(self, scenario: Any, dt: float) -> Context:
+        """Place the robots at the scenario's start and return the context for the others."""
+
+    @abstractmethod
+    def sense(self) -> Observation:
+        """Read sensors and odometry at the current time."""
+
+    @abstractmethod
+    def act(self, command: Command) -> None:
+        """Apply a command for one control period and advance time."""
+
+    @abstractmethod
+    def truth(self) -> Truth:
+        """Ground truth for metrics."""
+
+    def close(self) -> None:  # noqa: B027 - optional hook, most robots hold no resources
+        """Release hardware or processes; the default holds none."""
+
+
+@dataclass
+class OptimizeResult:
+    """What an optimiser found and why it stopped."""
+
+    x: Array  # (D,) best point
+    fun: float  # best fitness
+    evaluations: int
+    iterations: int
+    reason: str
+    history: list[tuple[float, float]] = field(default_factory=list)  # (best, mean) per iteration
+
+    def to_record(self) -> dict[str, Any]:
+        """A flat dict for a table row."""
+        return {
+            "fun": self.fun,
+            "evaluations": self.evaluations,
+            "iterations": self.iterations,
+            "reason": self.reason,
+            **{f"x{i}": float(v) for i, v in enumerate(self.x)},
+        }
+
+
+class Optimizer(Plugin):
+    """Ask/tell minimiser over a box: the caller evaluates each batch of points however it likes."""
+
+    kind: ClassVar[str] = "optimizer"
+
+    def __init__(
+        self,
+        lower: Sequence[float],
+        upper: Sequence[float],
+        params: Any = None,
+        *,
+        seed: int | None = None,
+    ) -> None:
+        (self.params,) = coerce_params(type(self).Params, params, source=self.name)
+        self.lower = np.asarray(lower, dtype=float)
+        self.upper = np.asarray(upper, dtype=float)
+        if self.lower.shape != self.upper.shape or np.any(self.lower >= self.upper):
+            raise ValueError(f"{self.name}: need lower < upper elementwise")
+        self.rng = np.random.default_rng(seed)
+
+    @abstractmethod
+    def ask(self) -> Array:
+        """Points to evaluate next, shape (N, D)."""
+
+    @abstractmethod
+    def tell(self, x: Array, fitness: Array) -> None:
+        """Report the fitness (N,) of the points from the last ask (lower is better)."""
+
+    @property
+    @abstractmethod
+    def stop_reason(self) -> str | None:
+        """Why the budget is spent, or None while it runs."""
+
+    @abstractmethod
+    def result(self) -> OptimizeResult:
+        """The best point so far (valid at any time after the first tell)."""

@@ -1,0 +1,145 @@
+"""Plugin parameters: declared once as a pydantic model, used for validation, listing and tuning."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from .errors import ConfigError, did_you_mean
+
+
+class Params(BaseModel):
+    """Base of every plugin's parameter model: unknown keys are refused, values are immutable."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+
+def param(
+    default: Any,
+    *,
+    lo: float | None = None,
+    hi: float | None = None,
+    unit: str = "",
+    tunable: bool = False,
+    description: str,
+) -> Any:
+    """Declare one parameter: default, closed bounds [lo, hi], SI unit and whether PSO may tune it."""
+    if tunable and (lo is None or hi is None):
+        raise ValueError(f"tunable parameter needs both bounds: {description}")
+    return Field(
+        default,
+        ge=lo,
+        le=hi,
+        description=description,
+        json_schema_extra={"unit": unit, "tunable": tunable, "lo": lo, "hi": hi},
+    )
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One declared parameter as the CLI lists it and the optimiser searches it."""
+
+    name: str
+    default: Any
+    lo: float | None
+    hi: float | None
+    unit: str
+    tunable: bool
+    description: str
+
+
+def describe(model: type[Params]) -> list[ParamSpec]:
+    """List the declared parameters of a model, in declaration order."""
+    specs = []
+    for name, field in model.model_fields.items():
+        extra = field.json_schema_extra if isinstance(field.json_schema_extra, dict) else {}
+        specs.append(
+            ParamSpec(
+                name=name,
+                default=field.default,
+                lo=extra.get("lo"),  # type: ignore[arg-type]
+                hi=extra.get("hi"),  # type: ignore[arg-type]
+                unit=str(extra.get("unit", "")),
+                tunable=bool(extra.get("tunable", False)),
+                description=field.description or "",
+            )
+        )
+    return specs
+
+
+def _explain(model: type[Params], err: dict[str, Any], values: Mapping[str, Any]) -> str:
+    name = ".".join(str(part) for part in err["loc"]) or "(root)"
+    if err["type"] == "extra_forbidden":
+        return (
+            f"unknown parameter {name!r}{did_you_mean(name, model.model_fields)}; "
+            f"known: {', '.join(model.model_fields)}"
+        )
+    spec = {s.name: s for s in describe(model)}.get(str(err["loc"][0])) if err["loc"] else None
+    if spec is not None and err["type"] in {"greater_than_equal", "less_than_equal"}:
+        unit = f" {spec.unit}" if spec.unit else ""
+        return (
+            f"parameter {name!r} = {values.get(spec.name)!r} is outside the allowed range "
+            f"[{spec.lo}, {spec.hi}]{unit}"
+        )
+    return f"parameter {name!r}: {err['msg']}"
+
+
+def build_params(
+    model: type[Params], values: Mapping[str, Any] | None, *, source: str
+) -> Params:
+    """Validate `values` against `model`; refuse unknown or out-of-range ones naming `source`."""
+    values = dict(values or {})
+    try:
+        return model.model_validate(values)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        field = ".".join(str(p) for p in first["loc"])
+        raise ConfigError(source, field, _explain(model, dict(first), values)) from None
+
+
+def tunable_specs(model: type[Params], names: Sequence[str] | None = None) -> list[ParamSpec]:
+    """The tunable parameters (all, or the chosen subset, checked to exist and be tunable)."""
+    specs = {s.name: s for s in describe(model) if s.tunable}
+    if names is None:
+        return list(specs.values())
+    for name in names:
+        if name not in specs:
+            raise ConfigError(
+                model.__name__, name, f"not a tunable parameter{did_you_mean(name, specs)}; "
+                f"tunable: {', '.join(specs)}"
+            )
+    return [specs[n] for n in names]
+
+
+def stack(params: Sequence[Params]) -> SimpleNamespace:
+    """Stack B parameter models field by field into arrays with a leading batch axis."""
+    if not params:
+        raise ValueError("need at least one parameter set")
+    fields = type(params[0]).model_fields
+    return SimpleNamespace(
+        **{name: np.asarray([getattr(p, name) for p in params]) for name in fields}
+    )
+
+
+def coerce_params(model: type[Params], params: Any, *, source: str) -> list[Params]:
+    """Accept None, one model, one mapping, or a sequence of them; return B validated models."""
+    if params is None:
+        return [model()]
+    if isinstance(params, (Params, Mapping)):
+        params = [params]
+    out = []
+    for item in params:
+        if isinstance(item, model):
+            out.append(item)
+        elif isinstance(item, Mapping):
+            out.append(build_params(model, item, source=source))
+        else:
+            raise ConfigError(source, "", f"expected {model.__name__} or a mapping, got {item!r}")
+    if not out:
+        raise ConfigError(source, "", "need at least one parameter set")
+    return out

@@ -1,0 +1,10 @@
+"""Built-in motion controllers."""
+
+from fapf_core.hookspecs import hookimpl
+
+from .pid import PIDController
+
+
+@hookimpl
+def fapf_controllers() -> list[type]:
+    return [PIDController]
