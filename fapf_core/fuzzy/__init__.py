@@ -1,0 +1,1 @@
+"""Fuzzy inference toolkit shared by planners and controllers (batch first)."""
