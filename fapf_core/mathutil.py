@@ -1,0 +1,22 @@
+"""Small numeric helpers shared by every plugin: angle wrapping and differential-drive mixing."""
+
+from __future__ import annotations
+
+import numpy as np
+
+Array = np.ndarray
+
+
+def wrap(angle: Array | float) -> Array:
+    """Wrap angles to (-pi, pi]."""
+    return np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
+
+
+def mix(u_forward: Array, u_turn: Array) -> Array:
+    """Right/left wheel commands (B, 2) from a forward and a CCW turning component."""
+    return np.stack((u_forward + u_turn, u_forward - u_turn), axis=1)
+
+
+def body_to_wheels(v: Array, omega: Array, wheel_radius: Array, half_track: Array) -> Array:
+    """Wheel speeds (B, 2) [right, left] in rad/s that give body speed v and yaw rate omega."""
+    return mix(v, half_track * omega) / wheel_radius[:, None]

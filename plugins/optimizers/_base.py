@@ -1,0 +1,147 @@
+"""Bookkeeping shared by the built-in population optimisers (PSO, DE): memory, best, budget.
+
+Both algorithms keep one *memory* row per member (PSO: the personal best; DE: the population
+member) and replace it greedily when the member's new point is better.  That update, the
+best-so-far, the convergence history and the stop rules are the same, so they live here, in the
+public `ask`/`tell` (nevergrad's split): a subclass writes only `_propose()`, the next (N, D)
+batch of points, row i belonging to member i.
+
+Protocol: `ask()` returns the batch to evaluate (calling it again before `tell` returns the same
+batch); `tell(x, fitness)` reports the fitness (N,) of that batch, lower is better.  NaN fitness
+counts as worse than anything.  The array `ask` returns is never modified afterwards, and must
+not be modified by the caller, except that `tell` accepts a repaired copy of it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+
+from fapf_core.errors import ConfigError
+from fapf_core.interfaces import Array, OptimizeResult, Optimizer
+from fapf_core.params import Params, param
+
+
+class BudgetParams(Params):
+    """Budget and stop rules common to the population optimisers."""
+
+    iterations: int = param(
+        100, lo=1, hi=10_000_000, description="budget: number of batches told (ask/tell rounds)"
+    )
+    patience: int = param(
+        0,
+        lo=0,
+        hi=10_000_000,
+        description="stop with reason 'tolerance' after this many iterations in a row without "
+        "the best fitness improving by more than ftol; 0 never stops early",
+    )
+    ftol: float = param(
+        0.0, lo=0.0, description="smallest decrease of the best fitness that counts as improvement"
+    )
+
+
+class PopulationOptimizer(Optimizer):
+    """Ask/tell bookkeeping over a population whose size is the `size_field` parameter."""
+
+    size_field: ClassVar[str]
+
+    def __init__(
+        self,
+        lower: Sequence[float],
+        upper: Sequence[float],
+        params: Any = None,
+        *,
+        seed: int | None = None,
+    ) -> None:
+        super().__init__(lower, upper, params, seed=seed)
+        if self.lower.ndim != 1:
+            raise ValueError(f"{self.name}: lower and upper must be 1-D, got {self.lower.shape}")
+        self.n: int = getattr(self.params, self.size_field)
+        self.dim: int = self.lower.size
+        self.span: Array = self.upper - self.lower
+        self.iterations = 0
+        self.evaluations = 0
+        self.history: list[tuple[float, float]] = []
+        self.mem_x: Array | None = None  # (N, D) best point of each member
+        self.mem_f: Array | None = None  # (N,) its fitness
+        self.best_i = 0  # index of the best member
+        self._stale = 0
+        self._stop: str | None = None
+        self._pending: Array | None = None
+
+    def refuse(self, field: str, reason: str) -> ConfigError:
+        """A ConfigError naming this plugin and `field`, for checks across parameters."""
+        return ConfigError(self.name, field, reason)
+
+    def _propose(self) -> Array:
+        """The next batch (N, D) inside the box; `mem_x` is None before the first tell."""
+        raise NotImplementedError
+
+    def ask(self) -> Array:
+        """Points to evaluate next, shape (N, D), always inside [lower, upper]."""
+        if self._pending is None:
+            x = self._propose()
+            x.flags.writeable = False
+            self._pending = x
+        return self._pending
+
+    def tell(self, x: Array, fitness: Array) -> None:
+        """Report the fitness (N,) of the batch from the last `ask` (lower is better)."""
+        pending = self._pending
+        if pending is None:
+            raise RuntimeError(f"{self.name}: tell() called without a pending ask()")
+        f = np.asarray(fitness, dtype=float)
+        if f.shape != (self.n,):
+            raise ValueError(f"{self.name}: fitness must have shape ({self.n},), got {f.shape}")
+        if x is not pending:
+            x = np.asarray(x, dtype=float)
+            if x.shape != pending.shape:
+                raise ValueError(f"{self.name}: x must have shape {pending.shape}, got {x.shape}")
+        self._pending = None
+        if self.mem_x is None:
+            self.mem_x = np.array(x, dtype=float)
+            self.mem_f = np.where(np.isnan(f), np.inf, f)
+            previous = np.inf
+        else:
+            better = f < self.mem_f
+            np.copyto(self.mem_x, x, where=better[:, None])
+            np.copyto(self.mem_f, f, where=better)
+            previous = self.mem_f[self.best_i]
+        self.best_i = i = int(self.mem_f.argmin())
+        best = float(self.mem_f[i])
+        self._stale = 0 if best < previous - self.params.ftol else self._stale + 1
+        self.history.append((best, float(f.sum()) / self.n))
+        self.iterations += 1
+        self.evaluations += self.n
+        if self.iterations >= self.params.iterations:
+            self._stop = "budget"
+        elif 0 < self.params.patience <= self._stale:
+            self._stop = "tolerance"
+
+    @property
+    def stop_reason(self) -> str | None:
+        """'budget' after `iterations` tells, 'tolerance' when `patience` ran out, else None."""
+        return self._stop
+
+    def result(self) -> OptimizeResult:
+        """The best point so far; reason is 'running' while budget remains."""
+        if self.mem_x is None or self.mem_f is None:
+            raise RuntimeError(f"{self.name}: no result before the first tell()")
+        return OptimizeResult(
+            x=self.mem_x[self.best_i].copy(),
+            fun=float(self.mem_f[self.best_i]),
+            evaluations=self.evaluations,
+            iterations=self.iterations,
+            reason=self._stop or "running",
+            history=list(self.history),
+        )
+
+
+def minimize(optimizer: Optimizer, fun: Callable[[Array], Array]) -> OptimizeResult:
+    """Run ask/tell until the optimiser stops; `fun` maps (N, D) points to (N,) fitness."""
+    while optimizer.stop_reason is None:
+        x = optimizer.ask()
+        optimizer.tell(x, fun(x))
+    return optimizer.result()
