@@ -76,6 +76,7 @@ class RobotSpec:
     v_max: Array  # m/s
     wheel_radius: Array  # m
     half_track: Array  # m
+    radius: Array  # m, footprint
     accepts: CommandKind
 
 
@@ -101,11 +102,15 @@ class Plugin(ABC):
 class BatchPlugin(Plugin):
     """A plugin built with B parameter sets; `self.p` holds them stacked as (B,) arrays."""
 
-    def __init__(self, params: Any = None, *, seed: int | None = None) -> None:
+    def __init__(self, params: Any = None, *, seed: int | Sequence[int] = 0) -> None:
         self.params: list[Params] = coerce_params(type(self).Params, params, source=self.name)
         self.p = stack(self.params)
         self.batch = len(self.params)
-        self.rng = np.random.default_rng(seed)
+        seeds = np.broadcast_to(np.asarray(seed, dtype=np.int64), (self.batch,))
+        if np.any(seeds < 0):
+            raise ValueError(f"{self.name}: seeds must be non-negative integers")
+        self.seeds = seeds.astype(np.uint64)  # one per episode: same seed, same episode
+        self.rng = np.random.default_rng([int(s) for s in seeds])
 
 
 class Planner(BatchPlugin):

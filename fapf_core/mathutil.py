@@ -17,6 +17,17 @@ def mix(u_forward: Array, u_turn: Array) -> Array:
     return np.stack((u_forward + u_turn, u_forward - u_turn), axis=1)
 
 
+def mix_saturated(u_forward: Array, u_turn: Array, limit: Array) -> Array:
+    """Wheel torques (B, 2) within +-limit that keep the forward (braking) part first.
+
+    Plain clipping of u_forward +- u_turn can cancel braking when turning saturates both
+    wheels; here the turning part only gets the torque the forward part leaves free.
+    """
+    forward = np.clip(u_forward, -limit, limit)
+    spare = limit - np.abs(forward)
+    return mix(forward, np.clip(u_turn, -spare, spare))
+
+
 def body_to_wheels(v: Array, omega: Array, wheel_radius: Array, half_track: Array) -> Array:
     """Wheel speeds (B, 2) [right, left] in rad/s that give body speed v and yaw rate omega."""
     return mix(v, half_track * omega) / wheel_radius[:, None]

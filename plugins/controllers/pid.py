@@ -1,7 +1,7 @@
 """Two PID motion controllers, velocity and azimuth, mixed into right/left wheel commands.
 
 u_v = PID(v_ref - v), u_theta = PID(wrap(theta_ref - theta)); u_r = u_v + u_theta,
-u_l = u_v - u_theta, each saturated at the robot's torque limit.  Anti-windup: the integrators
+u_l = u_v - u_theta, saturated at the robot's torque limit with the forward (braking) part first.  Anti-windup: the integrators
 stop while the wheel they feed is saturated in the direction the error pushes.
 """
 
@@ -12,7 +12,7 @@ from typing import Literal
 import numpy as np
 
 from fapf_core.interfaces import Command, Context, Controller, Observation, Reference
-from fapf_core.mathutil import body_to_wheels, mix, wrap
+from fapf_core.mathutil import body_to_wheels, mix, mix_saturated, wrap
 from fapf_core.params import Params, param
 
 
@@ -73,12 +73,12 @@ class PIDController(Controller):
 
     def _torques(self, u: np.ndarray, error: np.ndarray, trial: np.ndarray) -> Command:
         limit = self.ctx.spec.tau_max
-        raw = mix(u[:, 0], u[:, 1])
-        saturated = np.abs(raw) > limit[:, None]
-        # anti-windup: freeze both integrators of an episode while any wheel is saturated
-        frozen = saturated.any(axis=1, keepdims=True) & (np.sign(error) == np.sign(u))
+        torque = mix_saturated(u[:, 0], u[:, 1], limit)
+        saturated = np.abs(mix(u[:, 0], u[:, 1]) - torque).max(axis=1, keepdims=True) > 1e-12
+        # anti-windup: an integrator stops while the output is saturated in its direction
+        frozen = saturated & (np.sign(error) == np.sign(u))
         self._integrate(np.where(frozen, self.integral, trial))
-        return Command(np.clip(raw, -limit[:, None], limit[:, None]), "torque")
+        return Command(torque, "torque")
 
     def _speeds(self, ref: Reference, u: np.ndarray, trial: np.ndarray) -> Command:
         spec = self.ctx.spec

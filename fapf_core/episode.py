@@ -1,0 +1,169 @@
+"""The closed loop: sense -> plan -> control -> act at a fixed period, for B episodes at once.
+
+An episode ends when the robot's true position is within the goal tolerance ("goal"), its
+footprint touches an obstacle ("collision"), it leaves the world bounds ("out_of_bounds"), its
+distance to the goal has not improved by `stall_progress` for `stall_time` ("stall": the
+local-minimum case), or at the scenario's time limit ("timeout").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .interfaces import BatchPlugin, Controller, Planner, Robot
+from .metrics import MetricsAccumulator
+from .scenario import Scenario
+
+Array = np.ndarray
+REASONS = ("goal", "collision", "out_of_bounds", "stall", "timeout")
+#: column names of the multi-column trajectory arrays
+COLUMNS = {
+    "pose": ("x", "y", "theta"),
+    "odom": ("x_odom", "y_odom", "theta_odom"),
+    "velocity": ("v", "omega"),
+    "command": ("u_right", "u_left"),
+    "goal": ("goal_x", "goal_y"),
+}
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """How the loop runs and when it gives up; the defaults suit the paper's scenarios."""
+
+    dt: float = 0.05  # s, control period
+    stall_time: float = 20.0  # s without progress
+    stall_progress: float = 0.25  # m of goal-distance improvement that counts as progress
+    record: bool = True  # keep the per-step trajectory
+
+
+@dataclass
+class EpisodeResult:
+    """Metrics (B,) per episode and, when recorded, the trajectory as (T, B, ...) arrays."""
+
+    scenario: Scenario
+    metrics: dict[str, Array]
+    end_step: Array  # (B,) number of control periods each episode ran
+    trajectory: dict[str, Array] = field(default_factory=dict)
+
+    @property
+    def batch(self) -> int:
+        return len(self.end_step)
+
+    def metrics_frame(self) -> pd.DataFrame:
+        """One row per episode."""
+        frame = pd.DataFrame({k: np.asarray(v) for k, v in self.metrics.items()})
+        frame.insert(0, "episode", np.arange(self.batch))
+        return frame
+
+    def trajectory_frame(self) -> pd.DataFrame:
+        """Long format: one row per (episode, step), only the steps each episode ran."""
+        if not self.trajectory:
+            raise ValueError("the episode was run with record=False")
+        steps = len(self.trajectory["t"])
+        columns: dict[str, Array] = {
+            "episode": np.repeat(np.arange(self.batch)[None, :], steps, axis=0),
+            "step": np.repeat(np.arange(steps)[:, None], self.batch, axis=1),
+        }
+        for key, value in self.trajectory.items():
+            if value.ndim == 2:
+                columns[key] = value
+            else:
+                names = COLUMNS.get(key, [f"{key}_{j}" for j in range(value.shape[2])])
+                for j, name in enumerate(names):
+                    columns[name] = value[:, :, j]
+        keep = columns["step"] < self.end_step[None, :]
+        frame = pd.DataFrame({k: np.asarray(v)[keep] for k, v in columns.items()})
+        return frame.sort_values(["episode", "step"], kind="stable").reset_index(drop=True)
+
+
+def _check_batch(plugins: list[BatchPlugin]) -> int:
+    sizes = {p.name: p.batch for p in plugins}
+    if len(set(sizes.values())) != 1:
+        raise ValueError(f"all plugins need the same batch size, got {sizes}")
+    return plugins[0].batch
+
+
+def run_episode(
+    scenario: Scenario,
+    robot: Robot,
+    planner: Planner,
+    controller: Controller,
+    settings: LoopSettings | None = None,
+) -> EpisodeResult:
+    """Run B episodes of `scenario` in lockstep and return their metrics and trajectories."""
+    s = settings or LoopSettings()
+    batch = _check_batch([robot, planner, controller])
+    ctx = robot.reset(scenario, s.dt)
+    planner.reset(ctx)
+    controller.reset(ctx)
+    world, tolerance = ctx.world, scenario.goal.tolerance
+    truth = robot.truth()
+    metrics = MetricsAccumulator(truth, world.goal_at(0.0))
+    reason = np.full(batch, "", dtype=object)
+    end_step = np.zeros(batch, dtype=int)
+    odom_error = np.zeros(batch)
+    best = np.linalg.norm(truth.pose[:, :2] - world.goal_at(0.0), axis=1)
+    last_progress = np.zeros(batch)
+    lo, hi = world.bounds[:2], world.bounds[2:]
+    record: dict[str, list[Array]] = {}
+    steps = int(round(scenario.time_limit / s.dt))
+    for k in range(steps):
+        obs = robot.sense()
+        ref = planner.plan(obs)
+        cmd = controller.control(ref, obs)
+        if s.record:
+            _append(record, obs, ref, cmd.values, truth)
+        step_odom_error = np.linalg.norm(obs.pose[:, :2] - truth.pose[:, :2], axis=1)
+        robot.act(cmd)
+        truth = robot.truth()
+        active = reason == ""
+        metrics.update(active, obs, ref, truth)
+        t = (k + 1) * s.dt
+        d_goal = np.linalg.norm(truth.pose[:, :2] - world.goal_at(t), axis=1)
+        improved = d_goal < best - s.stall_progress
+        best = np.where(improved, d_goal, best)
+        last_progress = np.where(improved, t, last_progress)
+        outside = np.any((truth.pose[:, :2] < lo) | (truth.pose[:, :2] > hi), axis=1)
+        for name, hit in (
+            ("goal", d_goal <= tolerance),
+            ("collision", truth.collided),
+            ("out_of_bounds", outside),
+            ("stall", t - last_progress > s.stall_time),
+        ):
+            newly = hit & (reason == "")
+            reason[newly] = name
+        ended = active & (reason != "")
+        end_step[ended] = k + 1
+        odom_error[ended] = step_odom_error[ended]
+        if not np.any(reason == ""):
+            break
+    running = reason == ""
+    reason[running] = "timeout"
+    end_step[running] = k + 1
+    odom_error[running] = step_odom_error[running]
+    result = metrics.finish(reason.astype(str), end_step * s.dt, odom_error)
+    trajectory = {key: np.asarray(v) for key, v in record.items()}
+    return EpisodeResult(scenario, result, end_step, trajectory)
+
+
+def _append(record: dict[str, list[Array]], obs: Any, ref: Any, command: Array, truth: Any) -> None:
+    """Store one step: the state the step started from and what was decided in it."""
+    rows = {
+        "t": obs.t,
+        "pose": truth.pose,
+        "odom": obs.pose,
+        "velocity": obs.velocity,
+        "v_ref": ref.v,
+        "theta_ref": ref.theta,
+        "command": command,
+        "ir": obs.ir,
+        "goal": obs.goal,
+        "clearance": truth.clearance,
+        **{f"ref_{key}": value for key, value in ref.extras.items()},
+    }
+    for key, value in rows.items():
+        record.setdefault(key, []).append(np.array(value, dtype=float))

@@ -1,0 +1,129 @@
+"""Membership functions, batch first: every parameter may be a scalar or one value per batch item.
+
+Shapes (parameter order as in scikit-fuzzy; MATLAB's sigmf takes (slope, centre) instead):
+
+- ``tri(a, b, c)``: rises from a to 1 at b, falls to c; a == b or b == c makes a shoulder.
+- ``trap(a, b, c, d)``: rises a..b, is 1 on [b, c], falls c..d; a == b or c == d as above.
+- ``sigmoid(centre, slope)``: 1 / (1 + exp(-slope (x - centre))); negative slope falls.
+- ``dsigmoid(c1, s1, c2, s2)``: sigmoid(c1, s1) - sigmoid(c2, s2) (MATLAB dsigmf), clipped to
+  [0, 1] so that a membership is never negative when the two slopes differ.
+- ``gauss(mean, sigma)``: exp(-(x - mean)^2 / (2 sigma^2)).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.special import expit
+
+Array = np.ndarray
+
+
+def _ramp(x: Array, lo: Any, hi: Any) -> Array:
+    """0 at or below lo, 1 at or above hi, linear between; a step at lo when lo == hi."""
+    width = np.asarray(hi - lo, dtype=float)
+    safe = np.where(width > 0, width, 1.0)
+    return np.where(width > 0, np.clip((x - lo) / safe, 0.0, 1.0), (x >= lo).astype(float))
+
+
+def trimf(x: Any, a: Any, b: Any, c: Any) -> Array:
+    """Triangle with feet a, c and peak b."""
+    x = np.asarray(x, dtype=float)
+    return np.minimum(_ramp(x, a, b), _ramp(-x, -c, -b))
+
+
+def trapmf(x: Any, a: Any, b: Any, c: Any, d: Any) -> Array:
+    """Trapezoid with feet a, d and plateau [b, c]."""
+    x = np.asarray(x, dtype=float)
+    return np.minimum(_ramp(x, a, b), _ramp(-x, -d, -c))
+
+
+def sigmf(x: Any, centre: Any, slope: Any) -> Array:
+    """Sigmoid crossing 0.5 at `centre`."""
+    return expit(slope * (np.asarray(x, dtype=float) - centre))
+
+
+def dsigmf(x: Any, c1: Any, s1: Any, c2: Any, s2: Any) -> Array:
+    """Difference of two sigmoids (a smooth bump between c1 and c2 when s1, s2 > 0)."""
+    return np.clip(sigmf(x, c1, s1) - sigmf(x, c2, s2), 0.0, 1.0)
+
+
+def gaussmf(x: Any, mean: Any, sigma: Any) -> Array:
+    """Gaussian bump."""
+    return np.exp(-((np.asarray(x, dtype=float) - mean) ** 2) / (2.0 * sigma**2))
+
+
+SHAPES: dict[str, tuple[Callable[..., Array], int]] = {
+    "tri": (trimf, 3),
+    "trap": (trapmf, 4),
+    "sigmoid": (sigmf, 2),
+    "dsigmoid": (dsigmf, 4),
+    "gauss": (gaussmf, 2),
+}
+
+
+def _ramp_scalar(x: float, lo: float, hi: float) -> float:
+    if hi > lo:
+        return min(max((x - lo) / (hi - lo), 0.0), 1.0)
+    return 1.0 if x >= lo else 0.0
+
+
+def _expit_scalar(z: float) -> float:
+    return 1.0 / (1.0 + math.exp(-z)) if z >= 0 else math.exp(z) / (1.0 + math.exp(z))
+
+
+def _scalar(shape: str, x: float, p: list[float]) -> float:
+    """The same functions on Python floats (the B = 1 fast path)."""
+    if shape == "tri":
+        return min(_ramp_scalar(x, p[0], p[1]), _ramp_scalar(-x, -p[2], -p[1]))
+    if shape == "trap":
+        return min(_ramp_scalar(x, p[0], p[1]), _ramp_scalar(-x, -p[3], -p[2]))
+    if shape == "sigmoid":
+        return _expit_scalar(p[1] * (x - p[0]))
+    if shape == "dsigmoid":
+        d = _expit_scalar(p[1] * (x - p[0])) - _expit_scalar(p[3] * (x - p[2]))
+        return min(max(d, 0.0), 1.0)
+    return math.exp(-((x - p[0]) ** 2) / (2.0 * p[1] ** 2))
+
+
+@dataclass(frozen=True)
+class MF:
+    """One membership function; `params` is (P, k) with P = 1 (shared) or one row per item."""
+
+    shape: str
+    params: Array
+    _first: list[float] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.shape not in SHAPES:
+            raise ValueError(f"unknown membership shape {self.shape!r}; known: {', '.join(SHAPES)}")
+        k = SHAPES[self.shape][1]
+        if self.params.ndim != 2 or self.params.shape[1] != k:
+            raise ValueError(f"{self.shape} needs params of shape (P, {k}), got {self.params.shape}")
+        object.__setattr__(self, "_first", self.params[0].tolist())
+
+    @classmethod
+    def make(cls, shape: str, *params: Any) -> MF:
+        """Build from scalars or (B,) arrays, one per parameter."""
+        cols = np.broadcast_arrays(*(np.atleast_1d(np.asarray(p, dtype=float)) for p in params))
+        return cls(shape, np.stack(cols, axis=1))
+
+    @property
+    def batch(self) -> int:
+        """P: 1 when shared by the whole batch."""
+        return int(self.params.shape[0])
+
+    def __call__(self, x: Any) -> Array:
+        """Membership of x; x (B,) gives (B,), a grid (1, N) gives (P, N)."""
+        x = np.asarray(x, dtype=float)
+        tail = (1,) * max(x.ndim - 1, 0)
+        cols = [self.params[:, i].reshape((-1, *tail)) for i in range(self.params.shape[1])]
+        return SHAPES[self.shape][0](x, *cols)
+
+    def scalar(self, x: float) -> float:
+        """Membership of one float (shared parameters only)."""
+        return _scalar(self.shape, x, self._first)

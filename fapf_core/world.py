@@ -1,0 +1,112 @@
+"""A scenario compiled for fast queries: static circles and segments, moving circles, the goal."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import geometry
+from .motion import Path, random_walk_path, waypoint_path
+from .scenario import Motion, Scenario, grid_boxes, wall_polygon
+
+Array = np.ndarray
+
+
+def _path(motion: Motion, start: Array, bounds: Array, horizon: float) -> Path:
+    if motion.kind == "waypoints":
+        return waypoint_path(np.asarray(motion.waypoints), motion.speed, motion.mode, horizon)
+    box = np.asarray(motion.box if motion.box is not None else bounds, dtype=float)
+    return random_walk_path(start, motion.speed, motion.turn_std, box, motion.seed, horizon)
+
+
+def _edges(polygon: Array) -> Array:
+    return np.hstack((polygon, np.roll(polygon, -1, axis=0)))
+
+
+@dataclass
+class World:
+    """Everything a robot can bump into, and where the goal is, at any time t."""
+
+    bounds: Array  # (4,) xmin, ymin, xmax, ymax
+    circles: Array  # (N, 3) static
+    segments: Array  # (S, 4) static
+    polygons: list[Array]  # closed shapes, for inside tests
+    segment_groups: Array  # (G, L) segment indices of each polygon/wall, -1 padded
+    movers: list[tuple[float, Path]] = field(default_factory=list)
+    goal_path: Path | None = None
+    goal_fixed: Array = field(default_factory=lambda: np.zeros(2))
+
+    @classmethod
+    def from_scenario(cls, sc: Scenario) -> World:
+        polygons = [np.asarray(p.vertices, float) for p in sc.polygons]
+        segments, groups = [], []
+        for wall in sc.walls:
+            rect = wall_polygon(wall)
+            if rect is None:
+                groups.append([len(segments)])
+                segments.append([*wall.start, *wall.end])
+            else:
+                polygons.append(rect)
+        if sc.grid is not None:
+            polygons.extend(grid_boxes(sc.grid))
+        for poly in polygons:
+            groups.append(list(range(len(segments), len(segments) + len(poly))))
+            segments.extend(_edges(poly).tolist())
+        width = max((len(g) for g in groups), default=0)
+        padded = np.full((len(groups), width), -1, dtype=int)
+        for i, g in enumerate(groups):
+            padded[i, : len(g)] = g
+        bounds = np.asarray(sc.bounds, float)
+        horizon = sc.time_limit + 1.0
+        movers = [
+            (m.radius, _path(m.motion, np.asarray(m.start or m.motion.waypoints[0]), bounds, horizon))
+            for m in sc.moving
+        ]
+        goal = np.asarray(sc.goal.position, float)
+        goal_path = None if sc.goal.motion is None else _path(sc.goal.motion, goal, bounds, horizon)
+        return cls(
+            bounds=bounds,
+            circles=np.asarray([[*c.center, c.radius] for c in sc.circles], float).reshape(-1, 3),
+            segments=np.asarray(segments, float).reshape(-1, 4),
+            polygons=polygons,
+            segment_groups=padded,
+            movers=movers,
+            goal_path=goal_path,
+            goal_fixed=goal,
+        )
+
+    def circles_at(self, t: float) -> Array:
+        """Static and moving circles at time t, (N + M, 3)."""
+        if not self.movers:
+            return self.circles
+        moving = np.array([[*path.position(t), r] for r, path in self.movers])
+        return np.vstack((self.circles, moving))
+
+    def goal_at(self, t: float) -> Array:
+        """Goal position (2,) at time t."""
+        return self.goal_fixed if self.goal_path is None else self.goal_path.position(t)
+
+    def raycast(self, origin: Array, angles: Array, t: float) -> Array:
+        """Range (B, K) from origins (B, 2) along absolute angles (B, K) to the first obstacle."""
+        return geometry.raycast(origin, angles, self.circles_at(t), self.segments)
+
+    def clearance(self, points: Array, t: float) -> Array:
+        """Signed distance (B,) from points to the nearest obstacle surface (< 0 inside)."""
+        d = geometry.clearance(points, self.circles_at(t), self.segments)
+        if self.polygons:
+            d = np.where(geometry.point_in_polygons(points, self.polygons), -np.abs(d), d)
+        return d
+
+    def nearest_obstacles(self, points: Array, t: float) -> tuple[Array, Array]:
+        """Per obstacle, the distance (B, G) and nearest point (B, G, 2) from each point."""
+        dist, near = geometry.circle_distances(points, self.circles_at(t))
+        if len(self.segment_groups):
+            sd, sn = geometry.segment_distances(points, self.segments)
+            idx = self.segment_groups
+            gd = np.where(idx >= 0, sd[:, np.maximum(idx, 0)], np.inf)  # (B, G, L)
+            pick = idx[np.arange(len(idx))[None, :], gd.argmin(axis=2)]  # (B, G)
+            rows = np.arange(len(points))[:, None]
+            dist = np.hstack((dist, sd[rows, pick]))
+            near = np.concatenate((near, sn[rows, pick]), axis=1)
+        return dist, near

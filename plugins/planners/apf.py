@@ -1,0 +1,120 @@
+"""Artificial potential field planners: classical (Khatib) and modified (Ge-Cui, conic attraction).
+
+Both turn the net force into a reference: theta = atan2(F), v = min(v_max, k_v |F|), slowed by
+cos(heading error) so that the robot turns before it drives.  Obstacle knowledge comes from the
+IR readings (unknown environment, the paper's setting) or, when asked, from the scenario's map.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from fapf_core.interfaces import Context, Observation, Planner, Reference
+from fapf_core.mathutil import wrap
+from fapf_core.params import Params, param
+
+Array = np.ndarray
+MIN_DISTANCE = 0.02  # m; repulsion is evaluated no closer than this
+
+
+class APFParams(Params):
+    zeta: float = param(1.0, lo=0.05, hi=10.0, unit="1/s^2", tunable=True,
+                        description="attractive gain zeta")
+    eta: float = param(1.0, lo=0.01, hi=10.0, unit="m^3/s^2", tunable=True,
+                       description="repulsive gain eta")
+    d0: float = param(1.5, lo=0.1, hi=5.0, unit="m", description="obstacle influence distance")
+    speed_gain: float = param(1.0, lo=0.01, hi=10.0, unit="s",
+                              description="k_v: reference speed per unit of net force")
+    knowledge: Literal["sensors", "map"] = param(
+        "sensors", description="obstacles from the IR readings, or from the scenario map")
+    aggregate: Literal["sum", "nearest"] = param(
+        "sum", description="repulsion summed over sensed points, or from the nearest only")
+
+
+class ModifiedAPFParams(APFParams):
+    n: float = param(2.0, lo=0.5, hi=4.0, description="goal-distance exponent of the repulsion")
+    d_star: float = param(2.0, lo=0.1, hi=20.0, unit="m",
+                          description="d*_goal: quadratic attraction inside, conic outside")
+
+
+class PotentialField(Planner):
+    """Shared loop of both APF planners; subclasses define attraction and repulsion."""
+
+    def reset(self, ctx: Context) -> None:
+        self.ctx = ctx
+        if set(self.p.knowledge.tolist()) != {self.p.knowledge[0]}:
+            raise ValueError(f"{self.name}: all episodes of one batch need the same 'knowledge'")
+        self.use_map = self.p.knowledge[0] == "map"
+        self.nearest_only = (self.p.aggregate == "nearest")[:, None]
+
+    def plan(self, obs: Observation) -> Reference:
+        to_goal = obs.goal - obs.pose[:, :2]
+        d_goal = np.maximum(np.hypot(to_goal[:, 0], to_goal[:, 1]), 1e-9)
+        n_goal = to_goal / d_goal[:, None]
+        d_obs, n_away = self._obstacles(obs)  # (B, K), (B, K, 2)
+        d0 = self.p.d0[:, None]
+        near = d_obs < d0
+        keep = near & (~self.nearest_only | (d_obs == d_obs.min(axis=1, keepdims=True)))
+        d = np.maximum(d_obs, MIN_DISTANCE)
+        f_away, f_goal = self.repulsion(d, d0, d_goal[:, None])
+        f_away, f_goal = np.where(keep, f_away, 0.0), np.where(keep, f_goal, 0.0)
+        force = (self.attraction(d_goal)[:, None] * n_goal
+                 + np.einsum("bk,bkd->bd", f_away, n_away)
+                 + f_goal.sum(axis=1)[:, None] * n_goal)
+        theta = np.arctan2(force[:, 1], force[:, 0])
+        magnitude = np.hypot(force[:, 0], force[:, 1])
+        speed = np.minimum(self.ctx.spec.v_max, self.p.speed_gain * magnitude)
+        speed = speed * np.maximum(np.cos(wrap(theta - obs.pose[:, 2])), 0.0)
+        return Reference(speed, theta, {"force": magnitude, "obstacles": keep.sum(axis=1)})
+
+    def _obstacles(self, obs: Observation) -> tuple[Array, Array]:
+        """Distances robot surface -> obstacle (B, K) and unit vectors obstacle -> robot."""
+        if self.use_map:
+            dist, nearest = self.ctx.world.nearest_obstacles(obs.pose[:, :2], float(obs.t[0]))
+            away = obs.pose[:, None, :2] - nearest
+            away /= np.maximum(np.linalg.norm(away, axis=2, keepdims=True), 1e-12)
+            return dist - self.ctx.spec.radius[:, None], away
+        angles = obs.pose[:, 2:3] + obs.ir_angles
+        seen = obs.ir < obs.ir_max[:, None]
+        return np.where(seen, obs.ir, np.inf), -np.stack((np.cos(angles), np.sin(angles)), axis=2)
+
+    def attraction(self, d_goal: Array) -> Array:
+        """Magnitude of the attractive force towards the goal, (B,)."""
+        raise NotImplementedError
+
+    def repulsion(self, d: Array, d0: Array, d_goal: Array) -> tuple[Array, Array]:
+        """Repulsive magnitudes (B, K): away from each obstacle point, and towards the goal."""
+        raise NotImplementedError
+
+
+class ClassicalAPF(PotentialField):
+    """Khatib repulsion and quadratic attraction: the baseline with the classical local minima."""
+
+    name = "apf"
+    summary = "Classical APF: Khatib repulsion, quadratic attraction (the paper's APF-PID baseline)"
+    Params = APFParams
+
+    def attraction(self, d_goal: Array) -> Array:
+        return self.p.zeta * d_goal
+
+    def repulsion(self, d: Array, d0: Array, d_goal: Array) -> tuple[Array, Array]:
+        away = self.p.eta[:, None] * (1 / d - 1 / d0) / d**2
+        return away, np.zeros_like(away)
+
+
+class ModifiedAPF(PotentialField):
+    """Ge-Cui repulsion scaled by d_goal^n (goal is the global minimum), conic/quadratic attraction."""
+
+    name = "mapf"
+    summary = "Modified APF: Ge-Cui goal-distance repulsion, thresholded conic/quadratic attraction"
+    Params = ModifiedAPFParams
+
+    def attraction(self, d_goal: Array) -> Array:
+        return self.p.zeta * np.minimum(d_goal, self.p.d_star)
+
+    def repulsion(self, d: Array, d0: Array, d_goal: Array) -> tuple[Array, Array]:
+        eta, n = self.p.eta[:, None], self.p.n[:, None]
+        gap = 1 / d - 1 / d0
+        return eta * gap * d_goal**n / d**2, 0.5 * n * eta * gap**2 * d_goal ** (n - 1)
