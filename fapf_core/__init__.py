@@ -1,0 +1,51 @@
+"""fapf: a plugin-based research framework for mobile-robot path planning and motion control."""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from .episode import EpisodeResult, LoopSettings, run_episode
+from .errors import ConfigError, FapfError, PluginError, PluginWarning
+from .interfaces import (
+    Command,
+    Context,
+    Controller,
+    Observation,
+    OptimizeResult,
+    Optimizer,
+    Planner,
+    Reference,
+    Robot,
+    RobotSpec,
+    Truth,
+)
+from .params import Params, param
+from .scenario import Scenario, load_scenario
+
+try:
+    __version__ = version("fapf")
+except PackageNotFoundError:  # running from a source tree that was never installed
+    __version__ = "0+unknown"
+
+__all__ = [
+    "Command",
+    "ConfigError",
+    "Context",
+    "Controller",
+    "EpisodeResult",
+    "FapfError",
+    "LoopSettings",
+    "Observation",
+    "OptimizeResult",
+    "Optimizer",
+    "Params",
+    "Planner",
+    "PluginError",
+    "PluginWarning",
+    "Reference",
+    "Robot",
+    "RobotSpec",
+    "Scenario",
+    "Truth",
+    "load_scenario",
+    "param",
+    "run_episode",
+]
