@@ -1,0 +1,66 @@
+/* Fuzz driver for the frame parser and the board logic, built with AddressSanitizer and UBSan.
+   stdin: records of u16 length (little-endian) + bytes.  For each record, a fresh parser reads
+   the bytes and stdout gets one line per valid frame, "F version type seq payload-hex", then
+   "E ok oversize cobs length crc".  The Python test compares these with its own decoder.
+   The same bytes also go to one long-lived board, whose every reply must parse as a valid frame. */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "board.h"
+
+static board_t board;
+static frame_parser_t replies;
+static uint32_t now_ms;
+
+static void check_board_replies(void)
+{
+    uint8_t out[64];
+    size_t n;
+    while ((n = board_tx_take(&board, out, sizeof out)) > 0)
+        for (size_t i = 0; i < n; i++) {
+            frame_status_t s = frame_parser_feed(&replies, out[i]);
+            if (s != FRAME_NONE && s != FRAME_OK) {
+                fprintf(stderr, "board sent an invalid frame (status %d)\n", s);
+                abort();
+            }
+        }
+}
+
+static void run_record(const uint8_t *data, size_t len)
+{
+    static frame_parser_t p;
+    frame_parser_init(&p);
+    for (size_t i = 0; i < len; i++) {
+        if (frame_parser_feed(&p, data[i]) == FRAME_OK) {
+            printf("F %u %u %u ", p.frame.version, p.frame.type, p.frame.seq);
+            for (int k = 0; k < p.frame.len; k++)
+                printf("%02x", p.frame.payload[k]);
+            printf("\n");
+        }
+        board_receive(&board, data[i], now_ms);
+    }
+    printf("E %u %u %u %u %u\n", p.count.ok, p.count.oversize, p.count.cobs, p.count.length,
+           p.count.crc);
+    fflush(stdout);
+
+    board_inputs_t in = {(int32_t)len, -(int32_t)len, {400, 800, 1200, 2000, 3000}};
+    now_ms += 20;
+    board_poll(&board, now_ms);
+    board_control_step(&board, &in, now_ms);
+    check_board_replies();
+}
+
+int main(void)
+{
+    static uint8_t data[65536];
+    uint8_t head[2];
+    board_init(&board, 0);
+    frame_parser_init(&replies);
+    while (fread(head, 1, 2, stdin) == 2) {
+        size_t len = (size_t)head[0] | ((size_t)head[1] << 8);
+        if (fread(data, 1, len, stdin) != len)
+            return 1;
+        run_record(data, len);
+    }
+    return 0;
+}
