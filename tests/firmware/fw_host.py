@@ -1,0 +1,119 @@
+"""ctypes binding of the host build of firmware/fapf (libfapf.so), for the tests."""
+
+from __future__ import annotations
+
+import ctypes as C
+from pathlib import Path
+
+MAX_WIRE = 73
+
+
+class BoardInputs(C.Structure):
+    _fields_ = [("enc_right", C.c_int32), ("enc_left", C.c_int32), ("ir_mv", C.c_uint16 * 5)]
+
+
+class HostLib:
+    def __init__(self, path: Path) -> None:
+        self.lib = lib = C.CDLL(str(path))
+        lib.cobs_encode.restype = C.c_size_t
+        lib.cobs_encode.argtypes = [C.c_char_p, C.c_size_t, C.c_void_p]
+        lib.cobs_decode.argtypes = [C.c_char_p, C.c_size_t, C.c_void_p, C.c_size_t]
+        lib.crc16.restype = C.c_uint16
+        lib.crc16.argtypes = [C.c_char_p, C.c_size_t]
+        lib.frame_encode.restype = C.c_size_t
+        lib.frame_encode.argtypes = [C.c_uint8, C.c_uint8, C.c_uint16, C.c_char_p, C.c_uint8,
+                                     C.c_void_p]
+        lib.frame_parser_feed.argtypes = [C.c_void_p, C.c_uint8]
+        lib.host_parser_size.restype = C.c_size_t
+        lib.host_board_size.restype = C.c_size_t
+        lib.params_name.restype = C.c_char_p
+        lib.params_name.argtypes = [C.c_uint8]
+        lib.params_bound.restype = C.c_float
+        lib.params_bound.argtypes = [C.c_uint8, C.c_int]
+        lib.ir_distance_mm.restype = C.c_uint16
+        lib.ir_distance_mm.argtypes = [C.c_uint16]
+        lib.board_init.argtypes = [C.c_void_p, C.c_uint32]
+        lib.board_receive.argtypes = [C.c_void_p, C.c_uint8, C.c_uint32]
+        lib.board_poll.argtypes = [C.c_void_p, C.c_uint32]
+        lib.board_control_step.argtypes = [C.c_void_p, C.POINTER(BoardInputs), C.c_uint32]
+        lib.board_tx_take.restype = C.c_size_t
+        lib.board_tx_take.argtypes = [C.c_void_p, C.c_void_p, C.c_size_t]
+
+    def crc16(self, data: bytes) -> int:
+        return self.lib.crc16(data, len(data))
+
+    def cobs_encode(self, data: bytes) -> bytes:
+        out = C.create_string_buffer(len(data) + len(data) // 254 + 1)
+        n = self.lib.cobs_encode(data, len(data), out)
+        return out.raw[:n]
+
+    def cobs_decode(self, data: bytes) -> bytes | None:
+        out = C.create_string_buffer(max(len(data), 1))
+        n = self.lib.cobs_decode(data, len(data), out, len(out))
+        return None if n < 0 else out.raw[:n]
+
+    def frame_encode(self, version: int, type_: int, seq: int, payload: bytes) -> bytes:
+        out = C.create_string_buffer(MAX_WIRE)
+        n = self.lib.frame_encode(version, type_, seq, payload, len(payload), out)
+        return out.raw[:n]
+
+    def parser(self) -> Parser:
+        return Parser(self.lib)
+
+    def board(self, now_ms: int = 0) -> Board:
+        return Board(self.lib, now_ms)
+
+
+class Parser:
+    """The C frame parser: feed bytes, get the valid frames and the counters."""
+
+    def __init__(self, lib: C.CDLL) -> None:
+        self.lib = lib
+        self.state = C.create_string_buffer(lib.host_parser_size())
+        lib.frame_parser_init(self.state)
+
+    def feed(self, data: bytes) -> list[tuple[int, int, int, bytes]]:
+        frames = []
+        for byte in data:
+            if self.lib.frame_parser_feed(self.state, byte) == 1:  # FRAME_OK
+                out = C.create_string_buffer(5 + 64)
+                self.lib.host_parser_frame(self.state, out)
+                raw = out.raw
+                frames.append((raw[0], raw[1], raw[2] | raw[3] << 8, raw[5 : 5 + raw[4]]))
+        return frames
+
+    def counts(self) -> dict[str, int]:
+        out = (C.c_uint16 * 5)()
+        self.lib.host_parser_counts(self.state, out)
+        return dict(zip(("ok", "oversize", "cobs", "length", "crc"), out, strict=True))
+
+
+class Board:
+    """The C board logic driven from Python with explicit times."""
+
+    def __init__(self, lib: C.CDLL, now_ms: int) -> None:
+        self.lib = lib
+        self.state = C.create_string_buffer(lib.host_board_size())
+        lib.board_init(self.state, now_ms)
+
+    def receive(self, data: bytes, now_ms: int) -> None:
+        for byte in data:
+            self.lib.board_receive(self.state, byte, now_ms)
+
+    def poll(self, now_ms: int) -> None:
+        self.lib.board_poll(self.state, now_ms)
+
+    def step(self, now_ms: int, enc_right: int = 0, enc_left: int = 0, ir_mv=(0,) * 5) -> None:
+        inputs = BoardInputs(enc_right, enc_left, (C.c_uint16 * 5)(*ir_mv))
+        self.lib.board_control_step(self.state, C.byref(inputs), now_ms)
+
+    def take(self) -> bytes:
+        out = C.create_string_buffer(4096)
+        n = self.lib.board_tx_take(self.state, out, len(out))
+        return out.raw[:n]
+
+    def outputs(self) -> tuple[int, int, int, int]:
+        """pwm right, pwm left, mode, flags."""
+        out = (C.c_int16 * 4)()
+        self.lib.host_board_outputs(self.state, out)
+        return tuple(out)  # type: ignore[return-value]

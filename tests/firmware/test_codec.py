@@ -1,0 +1,74 @@
+"""The C protocol code (host build) and the Python codec agree byte for byte."""
+
+from __future__ import annotations
+
+import math
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fapf_plugins.robots import serial_link as sl
+
+payloads = st.binary(max_size=sl.MAX_PAYLOAD)
+frames = st.builds(sl.Frame, st.integers(0, 255), st.integers(0, 0xFFFF), payloads,
+                   st.integers(0, 255))
+
+
+def test_crc16_is_ccitt_false(fw):
+    assert fw.crc16(b"123456789") == sl.crc16(b"123456789") == 0x29B1
+
+
+@given(st.binary(max_size=600))
+def test_cobs_round_trip_matches(fw, data):
+    encoded = sl.cobs_encode(data)
+    assert fw.cobs_encode(data) == encoded
+    assert 0 not in encoded
+    assert sl.cobs_decode(encoded) == fw.cobs_decode(encoded) == data
+
+
+@given(st.binary(max_size=300))
+def test_cobs_decoders_agree_on_any_input(fw, data):
+    assert fw.cobs_decode(data) == sl.cobs_decode(data)
+
+
+@given(st.binary(max_size=600))
+def test_crc_matches(fw, data):
+    assert fw.crc16(data) == sl.crc16(data)
+
+
+@given(frames)
+def test_frame_encoding_is_identical(fw, frame):
+    wire = sl.encode_frame(frame)
+    assert fw.frame_encode(frame.version, frame.type, frame.seq, frame.payload) == wire
+    assert wire.endswith(b"\x00") and 0 not in wire[:-1]
+
+
+@settings(max_examples=50)
+@given(st.lists(frames, max_size=8))
+def test_each_side_parses_the_others_stream(fw, frame_list):
+    stream = b"".join(fw.frame_encode(f.version, f.type, f.seq, f.payload) for f in frame_list)
+    parser = fw.parser()
+    assert parser.feed(b"".join(map(sl.encode_frame, frame_list))) == [
+        (f.version, f.type, f.seq, f.payload) for f in frame_list
+    ]
+    assert sl.FrameDecoder().feed(stream) == frame_list
+    assert parser.counts()["ok"] == len(frame_list)
+
+
+def test_oversize_payload_is_refused(fw):
+    assert fw.frame_encode(1, 2, 3, bytes(sl.MAX_PAYLOAD + 1)) == b""
+
+
+def test_param_table_matches_the_firmware(fw):
+    assert fw.lib.params_name(len(sl.PARAMS)) is None
+    for i, p in enumerate(sl.PARAMS):
+        assert fw.lib.params_name(i).decode() == p.name
+        for which, value in enumerate((p.default, p.lo, p.hi)):
+            assert math.isclose(fw.lib.params_bound(i, which), value, rel_tol=1e-6)
+
+
+def test_ir_curve_is_monotone_and_clipped(fw):
+    distances = [fw.lib.ir_distance_mm(mv) for mv in range(0, 5001, 5)]
+    assert distances[0] == 800 and distances[-1] == 100
+    assert all(a >= b for a, b in zip(distances, distances[1:], strict=False))
+    assert fw.lib.ir_distance_mm(400) == 800 and fw.lib.ir_distance_mm(2300) == 100
