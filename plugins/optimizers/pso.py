@@ -1,0 +1,160 @@
+"""Particle swarm optimisation, ask/tell, batch-first: `ask` returns the whole swarm (N, D).
+
+Velocity and position update of particle i (Kennedy & Eberhart 1995; Shi & Eberhart 1998)::
+
+    v <- w v + c1 r1 (p_i - x) + c2 r2 (g_i - x),   x <- x + v
+
+with r1, r2 ~ U(0, 1) per component, p_i the particle's personal best and g_i the best personal
+best of its neighbourhood: the whole swarm ('gbest') or the particle and its `neighbours` index
+neighbours on each side of a ring ('ring', lbest; Kennedy & Mendes 2002, slower to converge but
+less prone to premature convergence on multimodal functions).
+
+Coefficients (`mode`):
+  * 'constriction' (default): Clerc & Kennedy (2002) constriction factor chi = 0.729 with
+    phi1 = phi2 = 2.05, i.e. w = 0.729 and c1 = c2 = 1.49445 (w_start, w_end, c1, c2 are then
+    ignored).  The best-known general-purpose setting (Bratton & Kennedy 2007).
+  * 'constant': w = w_start with c1, c2.
+  * 'linear': w falls linearly from w_start (first update) to w_end (last update).
+
+Velocity clamping: |v_d| <= vmax * (upper_d - lower_d).  Initial velocities are zero
+(Engelbrecht 2012: random initial velocities mainly push particles out of the box) and initial
+positions uniform in the box.
+
+Bound handling, "absorbing walls" (Robinson & Rahmat-Samii 2004): a component that leaves
+[lower, upper] is clipped to the bound and its velocity set to zero, so every point asked is
+inside the box and the particle's next move is decided by its attractors alone.
+
+All randomness comes from `self.rng`, so a seed fixes the whole trajectory.  An iteration costs
+about fifteen numpy calls on (N, D) arrays; nothing loops over particles in Python.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, Literal
+
+import numpy as np
+
+from fapf_core.interfaces import Array
+from fapf_core.params import param
+
+from ._base import BudgetParams, PopulationOptimizer
+
+CHI = 0.729  # Clerc's constriction factor for phi = 4.1
+C_CONSTRICTION = 1.49445  # chi * 2.05
+
+
+class PSOParams(BudgetParams):
+    """Settings of the particle swarm (not tunable: they configure the tuner itself)."""
+
+    swarm_size: int = param(30, lo=2, hi=100_000, description="number of particles N")
+    topology: Literal["gbest", "ring"] = param(
+        "gbest", description="neighbourhood: the whole swarm ('gbest') or an index ring ('ring')"
+    )
+    neighbours: int = param(
+        1,
+        lo=1,
+        hi=50_000,
+        description="ring topology: neighbours on each side (neighbourhood of 2k+1 particles)",
+    )
+    mode: Literal["constriction", "constant", "linear"] = param(
+        "constriction",
+        description="coefficients: Clerc's constriction (chi=0.729, c1=c2=1.49445), constant "
+        "inertia w_start, or inertia falling linearly from w_start to w_end",
+    )
+    w_start: float = param(0.9, lo=0.0, hi=1.5, description="inertia weight (at the start)")
+    w_end: float = param(0.4, lo=0.0, hi=1.5, description="inertia weight at the end ('linear')")
+    c1: float = param(1.49445, lo=0.0, hi=4.0, description="cognitive (personal best) coefficient")
+    c2: float = param(1.49445, lo=0.0, hi=4.0, description="social (neighbourhood) coefficient")
+    vmax: float = param(
+        0.5, lo=0.001, hi=2.0, description="velocity clamp as a fraction of each bound's range"
+    )
+
+
+class PSO(PopulationOptimizer):
+    """Global-best or ring particle swarm with inertia or constriction, clamped, bounded."""
+
+    name = "pso"
+    summary = "Particle swarm (gbest or ring; inertia or constriction), batch ask/tell"
+    Params = PSOParams
+    size_field = "swarm_size"
+
+    def __init__(
+        self,
+        lower: Sequence[float],
+        upper: Sequence[float],
+        params: Any = None,
+        *,
+        seed: int | None = None,
+    ) -> None:
+        super().__init__(lower, upper, params, seed=seed)
+        p = self.params
+        if p.topology == "ring" and 2 * p.neighbours + 1 > self.n:
+            raise self.refuse(
+                "neighbours",
+                f"a ring of {self.n} particles has room for at most {(self.n - 1) // 2} "
+                f"neighbours per side, got {p.neighbours}; use topology='gbest' instead",
+            )
+        c1, c2 = (C_CONSTRICTION,) * 2 if p.mode == "constriction" else (p.c1, p.c2)
+        self._c1, self._c2 = c1, c2
+        shape = (self.n, self.dim)
+        # Bounds as full (N, D) arrays: broadcasting a (D,) row costs as much as the op itself.
+        self._lo, self._hi = (np.tile(b, (self.n, 1)) for b in (self.lower, self.upper))
+        self._vmax = np.tile(p.vmax * self.span, (self.n, 1))
+        self._vmin = -self._vmax
+        k = p.neighbours
+        self._ring = (np.arange(self.n)[:, None] + np.arange(-k, k + 1)) % self.n
+        self._rows = np.arange(self.n)
+        self._r = np.empty((2, *shape))  # buffers reused every iteration
+        self._d1, self._d2 = np.empty(shape), np.empty(shape)
+        self.x: Array | None = None  # (N, D) positions last asked
+        self.v: Array = np.zeros(shape)  # (N, D) velocities
+
+    def inertia(self) -> float:
+        """The inertia weight of the next update (chi in constriction mode)."""
+        p = self.params
+        if p.mode == "constriction":
+            return CHI
+        if p.mode == "constant":
+            return p.w_start
+        frac = (self.iterations - 1) / max(p.iterations - 2, 1)
+        return p.w_start + (p.w_end - p.w_start) * min(frac, 1.0)
+
+    def neighbourhood_best(self) -> Array:
+        """g: the best personal best seen by each particle, (D,) for gbest or (N, D) for ring."""
+        assert self.mem_x is not None and self.mem_f is not None
+        if self.params.topology == "gbest":
+            return self.mem_x[self.best_i]
+        ring = self._ring
+        return self.mem_x[ring[self._rows, self.mem_f[ring].argmin(axis=1)]]
+
+    def _propose(self) -> Array:
+        if self.mem_x is None:
+            self.x = self.lower + self.span * self.rng.random((self.n, self.dim))
+            return self.x
+        x, v, r, d1, d2 = self.x, self.v, self._r, self._d1, self._d2
+        self.rng.random(out=r)
+        np.subtract(self.mem_x, x, out=d1)
+        d1 *= r[0]
+        np.subtract(self.neighbourhood_best(), x, out=d2)
+        d2 *= r[1]
+        c1, c2 = self._c1, self._c2
+        if c1 == c2 != 0.0:  # v = c (w/c v + d1 + d2): one multiply fewer than scaling d1 and d2
+            d1 += d2
+            v *= self.inertia() / c1
+            v += d1
+            v *= c1
+        else:
+            d1 *= c1
+            d2 *= c2
+            v *= self.inertia()
+            v += d1
+            v += d2
+        np.minimum(v, self._vmax, out=v)
+        np.maximum(v, self._vmin, out=v)
+        moved = x + v
+        x_new = np.minimum(moved, self._hi)
+        np.maximum(x_new, self._lo, out=x_new)
+        v[moved != x_new] = 0.0  # absorbing walls
+        self.x = x_new
+        return x_new
