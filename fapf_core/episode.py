@@ -47,6 +47,7 @@ class EpisodeResult:
     scenario: Scenario
     metrics: dict[str, Array]
     end_step: Array  # (B,) number of control periods each episode ran
+    robot_radius: Array  # (B,) footprint, for drawing
     trajectory: dict[str, Array] = field(default_factory=dict)
 
     @property
@@ -147,7 +148,7 @@ def run_episode(
     odom_error[running] = step_odom_error[running]
     result = metrics.finish(reason.astype(str), end_step * s.dt, odom_error)
     trajectory = {key: np.asarray(v) for key, v in record.items()}
-    return EpisodeResult(scenario, result, end_step, trajectory)
+    return EpisodeResult(scenario, result, end_step, ctx.spec.radius, trajectory)
 
 
 def _append(record: dict[str, list[Array]], obs: Any, ref: Any, command: Array, truth: Any) -> None:

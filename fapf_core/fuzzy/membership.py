@@ -26,6 +26,10 @@ Array = np.ndarray
 def _ramp(x: Array, lo: Any, hi: Any) -> Array:
     """0 at or below lo, 1 at or above hi, linear between; a step at lo when lo == hi."""
     width = np.asarray(hi - lo, dtype=float)
+    if np.all(width > 0):
+        out = np.subtract(x, lo)
+        out /= width
+        return np.minimum(np.maximum(out, 0.0, out=out), 1.0, out=out)
     safe = np.where(width > 0, width, 1.0)
     return np.where(width > 0, np.clip((x - lo) / safe, 0.0, 1.0), (x >= lo).astype(float))
 
@@ -103,7 +107,9 @@ class MF:
             raise ValueError(f"unknown membership shape {self.shape!r}; known: {', '.join(SHAPES)}")
         k = SHAPES[self.shape][1]
         if self.params.ndim != 2 or self.params.shape[1] != k:
-            raise ValueError(f"{self.shape} needs params of shape (P, {k}), got {self.params.shape}")
+            raise ValueError(
+                f"{self.shape} needs params of shape (P, {k}), got {self.params.shape}"
+            )
         object.__setattr__(self, "_first", self.params[0].tolist())
 
     @classmethod

@@ -129,7 +129,9 @@ class RuleBase:
 
     def check_continuous(self) -> None:
         """Refuse neighbouring antecedents whose consequents jump by more than one label."""
-        lookup = {tuple(a): c for a, c in zip(self.antecedents.tolist(), self.consequents, strict=True)}
+        lookup = {
+            tuple(a): c for a, c in zip(self.antecedents.tolist(), self.consequents, strict=True)
+        }
         for ante, cons in lookup.items():
             for j in range(len(ante)):
                 nb = (*ante[:j], ante[j] + 1, *ante[j + 1 :])

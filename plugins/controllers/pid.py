@@ -23,11 +23,11 @@ class PIDParams(Params):
                                description="velocity PID integral gain")
     kd_velocity: float = param(0.2, lo=0.0, hi=10.0, unit="N m s^2/m", tunable=True,
                                description="velocity PID derivative gain")
-    kp_azimuth: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", tunable=True,
+    kp_azimuth: float = param(2.0, lo=0.0, hi=50.0, unit="N m/rad", tunable=True,
                               description="azimuth PID proportional gain")
     ki_azimuth: float = param(0.1, lo=0.0, hi=20.0, unit="N m/(rad s)", tunable=True,
                               description="azimuth PID integral gain")
-    kd_azimuth: float = param(1.5, lo=0.0, hi=10.0, unit="N m s/rad", tunable=True,
+    kd_azimuth: float = param(3.0, lo=0.0, hi=10.0, unit="N m s/rad", tunable=True,
                               description="azimuth PID derivative gain")
     integral_limit: float = param(2.0, lo=0.0, hi=100.0, unit="error s",
                                   description="bound on each integrator state")

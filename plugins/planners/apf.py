@@ -20,9 +20,9 @@ MIN_DISTANCE = 0.02  # m; repulsion is evaluated no closer than this
 
 
 class APFParams(Params):
-    zeta: float = param(1.0, lo=0.05, hi=10.0, unit="1/s^2", tunable=True,
+    zeta: float = param(2.0, lo=0.05, hi=10.0, unit="1/s^2", tunable=True,
                         description="attractive gain zeta")
-    eta: float = param(1.0, lo=0.01, hi=10.0, unit="m^3/s^2", tunable=True,
+    eta: float = param(0.3, lo=0.01, hi=10.0, unit="m^3/s^2", tunable=True,
                        description="repulsive gain eta")
     d0: float = param(1.5, lo=0.1, hi=5.0, unit="m", description="obstacle influence distance")
     speed_gain: float = param(1.0, lo=0.01, hi=10.0, unit="s",

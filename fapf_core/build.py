@@ -1,0 +1,77 @@
+"""Build plugins by name from parameter mappings, and parse `name=value` overrides."""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from .errors import ConfigError, did_you_mean
+from .interfaces import BatchPlugin
+from .registry import get_registry
+
+ROLES = ("robot", "planner", "controller")
+
+
+def parse_value(text: str) -> Any:
+    """A TOML literal (number, bool, array, quoted string), else the bare text as a string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_overrides(items: Sequence[str]) -> dict[str, dict[str, Any]]:
+    """['planner.zeta=2', 'robot.payload_mass=50'] -> {'planner': {'zeta': 2}, ...}."""
+    out: dict[str, dict[str, Any]] = {role: {} for role in ROLES}
+    for item in items:
+        key, sep, value = item.partition("=")
+        role, dot, name = key.strip().partition(".")
+        if not sep or not dot or not name:
+            raise ConfigError("--set", item, "expected ROLE.NAME=VALUE, e.g. planner.zeta=2")
+        if role not in out:
+            raise ConfigError("--set", item, f"unknown role {role!r}{did_you_mean(role, ROLES)}; "
+                              f"roles: {', '.join(ROLES)}")
+        out[role][name] = parse_value(value.strip())
+    return out
+
+
+def load_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
+    """Read a parameter file (as `fapf tune` writes it): per role, a plugin name and its params.
+
+    Layout: ``[controller] name = "pid"`` and ``[controller.params] kp_velocity = 3.1``; other
+    tables (such as ``[provenance]``) are kept by the file but ignored here.
+    """
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(str(path), "", "file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(str(path), "", f"not valid TOML: {exc}") from None
+    out: dict[str, dict[str, Any]] = {}
+    for role in ROLES:
+        table = data.get(role)
+        if table is None:
+            continue
+        if not isinstance(table, Mapping) or not isinstance(table.get("params", {}), Mapping):
+            raise ConfigError(str(path), role, "expected a table with 'name' and a 'params' table")
+        unknown = set(table) - {"name", "params"}
+        if unknown:
+            raise ConfigError(str(path), f"{role}.{sorted(unknown)[0]}",
+                              "unknown key; a role table holds 'name' and 'params'")
+        out[role] = {"name": table.get("name"), "params": dict(table.get("params", {}))}
+    return out
+
+
+def make(
+    kind: str,
+    name: str,
+    params: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
+    *,
+    seed: int | Sequence[int] = 0,
+) -> BatchPlugin:
+    """Instantiate plugin `name` of `kind` with one or B parameter mappings."""
+    cls = get_registry().get(kind, name)
+    return cls(params, seed=seed)  # type: ignore[call-arg]

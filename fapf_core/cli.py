@@ -1,0 +1,143 @@
+"""The `fapf` command line: a thin layer over the library; bad input exits with status 2."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+from . import __version__
+from .build import ROLES, load_params_file, make, parse_overrides
+from .episode import LoopSettings, run_episode
+from .errors import FapfError
+from .params import describe
+from .registry import get_registry
+from .scenario import builtin_scenarios, load_scenario
+
+EXIT_USAGE = 2
+
+
+def _fmt_bound(value: Any) -> str:
+    return "-" if value is None else f"{value:g}"
+
+
+def cmd_plugins(args: argparse.Namespace) -> int:
+    """List every registered plugin with its origin, summary and parameters."""
+    for info in sorted(get_registry().all(), key=lambda i: (i.kind, i.name)):
+        if args.kind and info.kind != args.kind:
+            continue
+        print(f"{info.kind:<10} {info.name:<12} {info.distribution} {info.version}  {info.summary}")
+        if args.brief:
+            continue
+        for s in describe(info.cls.Params):
+            unit = f" {s.unit}" if s.unit else ""
+            tune = " tunable" if s.tunable else ""
+            print(f"    {s.name:<18} = {s.default!r:<10} [{_fmt_bound(s.lo)}, "
+                  f"{_fmt_bound(s.hi)}]{unit}{tune}  {s.description}")
+    return 0
+
+
+def cmd_scenarios(args: argparse.Namespace) -> int:
+    """List the built-in scenarios."""
+    for name in builtin_scenarios():
+        sc = load_scenario(name)
+        print(f"{name:<15} {sc.description}")
+    return 0
+
+
+def _roles(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
+    """Plugin name and parameters per role, from --params files then --set overrides."""
+    chosen = {"robot": args.robot, "planner": args.planner, "controller": args.controller}
+    roles = {role: {"name": chosen[role], "params": {}} for role in ROLES}
+    for path in args.params or []:
+        for role, table in load_params_file(path).items():
+            if table["name"] and chosen[role] is None:
+                roles[role]["name"] = table["name"]
+            roles[role]["params"].update(table["params"])
+    for role, values in parse_overrides(args.set or []).items():
+        roles[role]["params"].update(values)
+    defaults = {"robot": "sim", "planner": "mapf", "controller": "pid"}
+    for role in ROLES:
+        roles[role]["name"] = roles[role]["name"] or defaults[role]
+    return roles
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Run one episode (or --batch copies with consecutive seeds) and print its metrics."""
+    scenario = load_scenario(args.scenario)
+    roles = _roles(args)
+    seeds = [args.seed + i for i in range(args.batch)]
+    plugins = {
+        role: make(kind, roles[role]["name"], [roles[role]["params"]] * args.batch, seed=seeds)
+        for role, kind in (("robot", "robot"), ("planner", "planner"), ("controller", "controller"))
+    }
+    record = bool(args.plot or args.animate or args.trajectory)
+    result = run_episode(scenario, plugins["robot"], plugins["planner"], plugins["controller"],
+                         LoopSettings(dt=args.dt, record=record))
+    frame = result.metrics_frame()
+    print(f"scenario {scenario.name}: robot {roles['robot']['name']}, planner "
+          f"{roles['planner']['name']}, controller {roles['controller']['name']}")
+    print(frame.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    if args.plot:
+        from .plots import plot_episode
+
+        plot_episode(result, args.plot)
+        print(f"wrote {args.plot}")
+    if args.animate:
+        from .plots import animate_episode
+
+        animate_episode(result, args.animate)
+        print(f"wrote {args.animate}")
+    if args.trajectory:
+        result.trajectory_frame().to_parquet(args.trajectory)
+        print(f"wrote {args.trajectory}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="fapf", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"fapf {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("plugins", help="list installed plugins and their parameters")
+    p.add_argument("--kind", choices=["planner", "controller", "optimizer", "robot"])
+    p.add_argument("--brief", action="store_true", help="one line per plugin")
+    p.set_defaults(func=cmd_plugins)
+
+    p = sub.add_parser("scenarios", help="list the built-in scenarios")
+    p.set_defaults(func=cmd_scenarios)
+
+    p = sub.add_parser("run", help="run one episode and print its metrics")
+    p.add_argument("scenario", help="scenario TOML file or built-in name (see `fapf scenarios`)")
+    p.add_argument("--planner", help="planner plugin name (default mapf)")
+    p.add_argument("--controller", help="controller plugin name (default pid)")
+    p.add_argument("--robot", help="robot plugin name (default sim)")
+    p.add_argument("--set", action="append", metavar="ROLE.NAME=VALUE",
+                   help="override a parameter, e.g. --set planner.zeta=2 (repeatable)")
+    p.add_argument("--params", action="append", metavar="FILE",
+                   help="parameter file as written by `fapf tune` (repeatable)")
+    p.add_argument("--seed", type=int, default=0, help="episode seed (sensor noise)")
+    p.add_argument("--batch", type=int, default=1, help="episodes with seeds seed, seed+1, ...")
+    p.add_argument("--dt", type=float, default=0.05, help="control period, s")
+    p.add_argument("--plot", metavar="PNG", help="write the map and time-series figure")
+    p.add_argument("--animate", metavar="GIF", help="write an animation")
+    p.add_argument("--trajectory", metavar="PARQUET", help="write the trajectory table")
+    p.set_defaults(func=cmd_run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "batch", 1) < 1 or getattr(args, "dt", 1.0) <= 0:
+        parser.error("--batch must be >= 1 and --dt > 0")
+    try:
+        return int(args.func(args))
+    except (FapfError, ValueError) as exc:
+        print(f"fapf: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

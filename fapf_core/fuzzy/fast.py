@@ -1,0 +1,105 @@
+"""Exact fast centroid of a Mamdani output set from its label strengths, without the grid.
+
+The aggregated set is agg(x) = max_k min(s_k, m_k(x)).  Take the labels in decreasing strength
+s_1 >= s_2 >= ...; label c adds to the set above the labels A before it exactly
+
+    min(s_c, m_c(x)) - min(s_c, h(x)),   h = min(m_c, max_{a in A} m_a)
+
+(the part of its clipped MF not already covered; A's levels are >= s_c).  Summed over the grid
+with the trapezoid weights, each such term is a piecewise-linear function of the level s_c whose
+breakpoints are the grid values of m_c and h, so a precomputed table per (c, A) answers it
+exactly with one linear interpolation.  An evaluation costs one look-up per label that fired
+(at most four with two triangular inputs), whatever the grid size.  Valid when the output MFs
+are shared by the whole batch (tables are built once, at most 2^K K of them).
+"""
+
+from __future__ import annotations
+
+from bisect import bisect_right
+
+import numpy as np
+
+Array = np.ndarray
+MAX_LABELS = 9
+
+
+def _table(g: Array, w_a: Array, w_m: Array) -> tuple[Array, Array]:
+    """Breakpoints (levels) and values area + 1j*moment of sum_x w(x) min(level, g(x))."""
+    order = np.argsort(g, kind="stable")
+    v = g[order]
+    values = []
+    for w in (w_a[order], w_m[order]):
+        below = np.concatenate(([0.0], np.cumsum(w * v)[:-1]))
+        tail = np.cumsum(w[::-1])[::-1]
+        values.append(np.concatenate(([0.0], below + v * tail, [float(w @ v)])))
+    xp = np.concatenate(([0.0], v, [max(1.0, float(v[-1]))]))
+    return xp, values[0] + 1j * values[1]
+
+
+def _increment(m_c: Array, cover: Array, w_a: Array, w_m: Array) -> tuple[Array, Array]:
+    """Table of what label c adds above a set whose MFs' maximum is `cover`."""
+    xc, fc = _table(m_c, w_a, w_m)
+    xh, fh = _table(np.minimum(m_c, cover), w_a, w_m)
+    xp = np.union1d(xc, xh)
+    fp = np.interp(xp, xc, fc.real) - np.interp(xp, xh, fh.real)
+    fp = fp + 1j * (np.interp(xp, xc, fc.imag) - np.interp(xp, xh, fh.imag))
+    return xp, fp
+
+
+class CentroidTables:
+    """Area and moment of the aggregated output set from label strengths."""
+
+    def __init__(self, mf_grid: Array, w_a: Array, w_m: Array) -> None:
+        k, n = mf_grid.shape
+        if k > MAX_LABELS:
+            raise ValueError(f"fast centroid supports at most {MAX_LABELS} output labels, got {k}")
+        self.k = k
+        cover = np.zeros((2**k, n))
+        for mask in range(1, 2**k):
+            low = (mask & -mask).bit_length() - 1
+            cover[mask] = np.maximum(cover[mask & (mask - 1)], mf_grid[low])
+        xps, fps = [], []
+        for c in range(k):
+            for mask in range(2**k):
+                xp, fp = _increment(mf_grid[c], cover[mask], w_a, w_m)
+                xps.append(xp)
+                fps.append(fp)
+        self.xp = np.concatenate([2.0 * key + xp for key, xp in enumerate(xps)])
+        self.fp = np.concatenate(fps)
+        self._bounds = np.cumsum([0] + [len(xp) for xp in xps])
+        self._lists: dict[int, tuple[list[float], list[float], list[float]]] = {}
+
+    def moments(self, strengths: Array) -> tuple[Array, Array]:
+        """Area and first moment (B,) for strengths (B, K)."""
+        n = int((strengths > 0).sum(axis=1).max(initial=0))
+        if n == 0:
+            zero = np.zeros(strengths.shape[0])
+            return zero, zero.copy()
+        idx = np.argsort(-strengths, axis=1, kind="stable")[:, :n]
+        s = np.take_along_axis(strengths, idx, axis=1)
+        bits = np.left_shift(1, idx)
+        above = np.cumsum(bits, axis=1) - bits
+        fm = np.interp(2.0 * ((idx << self.k) + above) + s, self.xp, self.fp)
+        return fm.real.sum(axis=1), fm.imag.sum(axis=1)
+
+    def _list(self, key: int) -> tuple[list[float], list[float], list[float]]:
+        if key not in self._lists:
+            part = slice(self._bounds[key], self._bounds[key + 1])
+            fp = self.fp[part]
+            xp = (self.xp[part] - 2.0 * key).tolist()
+            self._lists[key] = (xp, fp.real.tolist(), fp.imag.tolist())
+        return self._lists[key]
+
+    def moments_scalar(self, strengths: dict[int, float]) -> tuple[float, float]:
+        """Area and first moment for one evaluation, {label index: strength > 0}."""
+        area = moment = 0.0
+        above = 0
+        for c, s in sorted(strengths.items(), key=lambda item: -item[1]):
+            xp, fa, fm = self._list((c << self.k) + above)
+            j = min(bisect_right(xp, s), len(xp) - 1)
+            lo = xp[j - 1]
+            t = (s - lo) / (xp[j] - lo) if xp[j] > lo else 0.0
+            area += fa[j - 1] + t * (fa[j] - fa[j - 1])
+            moment += fm[j - 1] + t * (fm[j] - fm[j - 1])
+            above |= 1 << c
+        return area, moment
