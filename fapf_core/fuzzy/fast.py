@@ -16,6 +16,7 @@ are shared by the whole batch (tables are built once, at most 2^K K of them).
 from __future__ import annotations
 
 from bisect import bisect_right
+from operator import itemgetter
 
 import numpy as np
 
@@ -94,7 +95,7 @@ class CentroidTables:
         """Area and first moment for one evaluation, {label index: strength > 0}."""
         area = moment = 0.0
         above = 0
-        for c, s in sorted(strengths.items(), key=lambda item: -item[1]):
+        for c, s in sorted(strengths.items(), key=itemgetter(1), reverse=True):
             xp, fa, fm = self._list((c << self.k) + above)
             j = min(bisect_right(xp, s), len(xp) - 1)
             lo = xp[j - 1]

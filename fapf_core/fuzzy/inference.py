@@ -55,8 +55,11 @@ class Mamdani:
         order = np.argsort(rules.consequents, kind="stable")
         self._inverse = np.argsort(order)
         self._antecedents = [rules.antecedents[order, j] for j in range(len(self.inputs))]
-        self._present, self._starts = np.unique(rules.consequents[order], return_index=True)
+        present, starts = np.unique(rules.consequents[order], return_index=True)
+        ends = [*starts[1:].tolist(), len(order)]
+        self._blocks = list(zip(present.tolist(), starts.tolist(), ends, strict=True))
         self._fast = None
+        self._empty = EMPTY * float(self.grid[-1] - self.grid[0])
         self._scalar_ok = all(v.batch == 1 for v in inputs)
         if defuzz == "centroid" and self.out_mf.shape[0] == 1 and len(output.labels) <= MAX_LABELS:
             self._fast = CentroidTables(self.out_mf[0], self.w_area, self.w_moment)
@@ -91,7 +94,8 @@ class Mamdani:
         """Strength of every output label (B, K) for inputs x: the strongest rule concluding it."""
         alpha = self._fire(*x)
         s = np.zeros((len(self.output.labels), alpha.shape[1]))
-        s[self._present] = np.maximum.reduceat(alpha, self._starts, axis=0)
+        for k, lo, hi in self._blocks:  # a loop: np.maximum.reduceat over axis 0 is slow
+            s[k] = alpha[lo:hi].max(axis=0)
         return s.T
 
     def aggregate(self, s: Array) -> Array:
@@ -101,8 +105,8 @@ class Mamdani:
     def __call__(self, *x: Array, path: Path = "auto") -> Array:
         """Crisp output (B,) for inputs (B,) each."""
         if self._fast is not None and path != "general":
-            if path == "auto" and self._scalar_ok and all(np.size(xi) == 1 for xi in x):
-                return np.array([self.scalar(*(float(np.ravel(xi)[0]) for xi in x))])
+            if path == "auto" and self._scalar_ok and all(_single(xi) for xi in x):
+                return np.array([self.scalar(*(float(xi[0]) for xi in x))])
             s = self.strengths(*x)
             area, moment = self._fast.moments(s)
             return from_moments(area, moment, self._width, self.default)
@@ -124,25 +128,25 @@ class Mamdani:
             return float(self(*(np.array([xi]) for xi in x), path="general")[0])
         active = []
         for var, xi in zip(self.inputs, x, strict=True):
-            xi = min(max(xi, var.lo), var.hi)
-            mu = [(i, mf.scalar(xi)) for i, mf in enumerate(var.terms.values())]
-            active.append([(i, m) for i, m in mu if m > 0])
+            active.append(var.scalar(xi))
+        use_min = self.and_op == "min"
+        combos: list[tuple[tuple[int, ...], float]] = [((), 1.0)]
+        for labels in active:
+            combos = [
+                ((*key, i), (lv if lv < m else m) if use_min else lv * m)
+                for key, lv in combos
+                for i, m in labels
+            ]
         strengths: dict[int, float] = {}
-        for combo in _product(active):
-            label = self._lookup.get(tuple(i for i, _ in combo))
-            if label is None:
-                continue
-            ms = [m for _, m in combo]
-            level = min(ms) if self.and_op == "min" else float(np.prod(ms))
-            if level > strengths.get(label, 0.0):
+        lookup = self._lookup
+        for key, level in combos:
+            label = lookup.get(key)
+            if label is not None and level > strengths.get(label, 0.0):
                 strengths[label] = level
         area, moment = self._fast.moments_scalar(strengths)
-        return moment / area if area > EMPTY * self._width else self.default
+        return moment / area if area > self._empty else self.default
 
 
-def _product(active: list[list[tuple[int, float]]]) -> list[tuple[tuple[int, float], ...]]:
-    """All combinations of one active label per input."""
-    combos: list[tuple[tuple[int, float], ...]] = [()]
-    for labels in active:
-        combos = [(*c, item) for c in combos for item in labels]
-    return combos
+def _single(x: Array) -> bool:
+    """True for an array of shape (1,): the B = 1 call."""
+    return getattr(x, "shape", None) == (1,)
