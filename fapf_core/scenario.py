@@ -118,7 +118,8 @@ def parse_scenario(data: dict, source: str) -> Scenario:
     try:
         return Scenario.model_validate(data)
     except ValidationError as exc:
-        err = exc.errors()[0]
+        # a misspelt key also makes its correct key "missing": report the misspelling
+        err = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")[0]
         key = _key_path(tuple(err["loc"]))
         reason = err["msg"]
         if err["type"] == "extra_forbidden":

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 FIRMWARE = Path(__file__).resolve().parents[2] / "firmware"
+sys.path.insert(0, str(FIRMWARE / "sim"))  # emulated.py, the lockstep client of the harness
 
 
 def make(build: Path, target: str) -> None:
@@ -47,3 +49,13 @@ def fw(host_build: Path):
     from fw_host import HostLib
 
     return HostLib(host_build / "libfapf.so")
+
+
+@pytest.fixture()
+def board(harness: Path, elf: Path):
+    """A freshly booted emulated board, its boot announcement received."""
+    from emulated import EmulatedBoard
+
+    with EmulatedBoard(harness, elf) as b:
+        b.run_ms(20)
+        yield b

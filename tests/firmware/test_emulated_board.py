@@ -1,0 +1,171 @@
+"""The exact firmware ELF on an emulated ATmega2560: handshake, safety and link robustness."""
+
+from __future__ import annotations
+
+import math
+import random
+
+from fapf_plugins.robots import serial_link as sl
+from fapf_plugins.robots.serial_link import Flag, Mode, Msg, Nack
+
+from emulated import distance_to_mv
+
+
+def of_type(replies, cls):
+    return [r for r in replies if isinstance(r, cls)]
+
+
+def start_driving(board, right=0.5, left=-0.5, watchdog_s=None):
+    board.send(Msg.HELLO)
+    if watchdog_s is not None:
+        board.send(Msg.SET_PARAM, sl.set_param(sl.PARAM_INDEX["watchdog_s"], watchdog_s))
+    board.send(Msg.START, sl.start(Mode.HOST))
+    board.send(Msg.WHEEL_COMMAND, sl.wheel_command(right, left))
+    board.run_ms(1)
+
+
+def test_boot_announcement_and_handshake(board):
+    (boot,) = board.replies()
+    assert boot == sl.HelloReply(sl.PROTOCOL_VERSION, len(sl.PARAMS), 50, sl.MAX_PAYLOAD)
+    n = len(board.received)
+    board.send(Msg.HELLO)
+    board.run_ms(1)
+    assert board.replies(n) == [boot]
+
+
+def test_version_mismatch_is_rejected_and_not_acted_on(board):
+    n = len(board.received)
+    hello = board.send(Msg.HELLO, version=2)
+    start = board.send(Msg.START, sl.start(Mode.HOST), version=2)
+    board.run_ms(60)
+    replies = board.replies(n)
+    assert of_type(replies, sl.NackReply) == [
+        sl.NackReply(hello, Msg.HELLO, Nack.VERSION, sl.PROTOCOL_VERSION),
+        sl.NackReply(start, Msg.START, Nack.VERSION, sl.PROTOCOL_VERSION),
+    ]
+    assert not of_type(replies, sl.HelloReply)
+    t = board.telemetry()
+    assert (t.mode, t.err_version, t.rx_ok) == (Mode.IDLE, 2, 2)
+
+
+def test_wheel_command_sets_signed_pwm(board):
+    start_driving(board, 0.5, -0.25)
+    assert board.motors() == (128, -64)
+    board.send(Msg.WHEEL_COMMAND, sl.wheel_command(-2.0, 1.0))  # clipped to [-1, 1]
+    assert board.motors() == (-255, 255)
+
+
+def test_heartbeat_watchdog_stops_motors_within_250_ms(board):
+    start_driving(board)
+    for _ in range(5):  # fed every 100 ms: keeps running
+        board.run_ms(100)
+        board.send(Msg.HEARTBEAT)
+        assert board.motors() == (128, -128)
+    last_frame_ms = board.ms
+    board.run_ms(240)
+    assert board.motors() == (128, -128)
+    while board.motors() != (0, 0):
+        board.run_ms(1)
+    assert board.ms - last_frame_ms <= 251  # millis() ticks in steps of about 1 ms
+    board.run_ms(50)
+    t = board.telemetry()
+    assert t.mode == Mode.IDLE and t.flags & Flag.WATCHDOG and (t.pwm_right, t.pwm_left) == (0, 0)
+
+
+def test_watchdog_timeout_is_configurable(board):
+    start_driving(board, watchdog_s=0.1)
+    last_frame_ms = board.ms
+    board.run_ms(90)
+    assert board.motors() == (128, -128)
+    board.run_ms(12)
+    assert board.motors() == (0, 0)
+    assert board.ms - last_frame_ms <= 102
+
+
+def test_emergency_stop_latches_until_hello(board):
+    start_driving(board)
+    n = len(board.received)
+    estop = board.send(Msg.ESTOP)
+    assert board.motors() == (0, 0)  # within the frame's own wire time
+    start = board.send(Msg.START, sl.start(Mode.HOST))
+    wheel = board.send(Msg.WHEEL_COMMAND, sl.wheel_command(1.0, 1.0))
+    board.run_ms(60)
+    assert board.motors() == (0, 0)
+    replies = board.replies(n)
+    assert sl.Ack(estop, Msg.ESTOP) in replies
+    assert of_type(replies, sl.NackReply) == [
+        sl.NackReply(start, Msg.START, Nack.STATE, 0),
+        sl.NackReply(wheel, Msg.WHEEL_COMMAND, Nack.STATE, 0),
+    ]
+    assert board.telemetry().flags & Flag.ESTOP
+    start_driving(board)  # HELLO opens a new session
+    assert board.motors() == (128, -128)
+
+
+def corruptions(wire: bytes, rng: random.Random) -> list[bytes]:
+    """Broken versions of one frame: bit flips, truncations, garbage, oversize."""
+    body = wire[:-1]
+    out = []
+    for _ in range(12):
+        flipped = bytearray(body)
+        flipped[rng.randrange(len(body))] ^= 1 << rng.randrange(8)
+        out.append(bytes(flipped).replace(b"\x00", b"\x01") + b"\x00")
+    out += [body[:cut] + b"\x00" for cut in (1, 3, len(body) // 2, len(body) - 1)]
+    out += [bytes(rng.randrange(1, 256) for _ in range(rng.randrange(1, 40))) + b"\x00"
+            for _ in range(6)]
+    out.append(bytes(rng.randrange(1, 256) for _ in range(200)) + b"\x00")
+    out.append(body + body + b"\x00")  # two frames' worth without a delimiter
+    return out
+
+
+def test_corrupted_frames_are_rejected_counted_and_never_acted_on(board):
+    start_driving(board, 0.0, 0.0, watchdog_s=5.0)
+    board.run_ms(60)
+    before = board.telemetry()
+    bad = corruptions(board.frame(Msg.WHEEL_COMMAND, sl.wheel_command(1.0, 1.0)),
+                      random.Random(6))
+    for wire in bad:
+        board.write(wire)
+        assert board.motors() == (0, 0)
+    board.run_ms(60)
+    after = board.telemetry()
+    errors = lambda t: t.err_oversize + t.err_cobs + t.err_length + t.err_crc  # noqa: E731
+    assert errors(after) - errors(before) == len(bad)
+    assert after.rx_ok == before.rx_ok
+    assert after.err_oversize - before.err_oversize == 2
+    assert after.err_crc > before.err_crc and after.err_length > before.err_length
+    board.send(Msg.WHEEL_COMMAND, sl.wheel_command(1.0, 1.0))  # the parser is back in step
+    assert board.motors() == (255, 255)
+
+
+def test_telemetry_reports_ir_encoders_and_odometry(board):
+    distances = (0.15, 0.25, 0.35, 0.5, 0.7)
+    for ch, d in enumerate(distances):
+        board.set_adc(ch, distance_to_mv(d))
+    board.encoder_counts(100, 100)
+    board.run_ms(100)
+    board.encoder_counts(50, -50)
+    board.run_ms(100)
+    board.run_ms(60)
+    t = board.telemetry()
+    assert all(abs(mm - d * 1000) <= 10 for mm, d in zip(t.ir_mm, distances, strict=True))
+    assert (t.enc_right, t.enc_left) == (150, 50)
+    metres_per_count = 2 * math.pi * 0.03 / (1000 / 3)
+    assert math.isclose(t.x, 100 * metres_per_count, rel_tol=1e-3)
+    assert math.isclose(t.theta, 100 * metres_per_count / 0.19, rel_tol=1e-3)
+
+
+def test_lockstep_is_deterministic(harness, elf):
+    from emulated import EmulatedBoard
+
+    def session():
+        with EmulatedBoard(harness, elf) as b:
+            b.run_ms(20)
+            start_driving(b, 0.3, 0.2)
+            b.encoder_counts(7, 5)
+            b.run_ms(120)
+            b.send(Msg.HEARTBEAT)
+            b.run_ms(60)
+            return b.received
+
+    assert session() == session()

@@ -1,0 +1,114 @@
+"""Physics of the simulated robot against closed forms; sensors, encoders, odometry, collisions."""
+
+import numpy as np
+import pytest
+
+from fapf_core.interfaces import Command
+from fapf_core.scenario import parse_scenario
+from fapf_plugins.robots.sim import SimRobot
+
+DT = 0.05
+
+
+def open_field(**extra):
+    return parse_scenario({"name": "open", "bounds": [-50, -50, 50, 50],
+                           "start": {"pose": [0, 0, 0]}, "goal": {"position": [40, 0]}, **extra},
+                          "inline")
+
+
+def drive(robot, values, kind, seconds, scenario=None):
+    robot.reset(scenario or open_field(), DT)
+    for _ in range(int(round(seconds / DT))):
+        robot.act(Command(np.asarray(values, float), kind))
+    return robot
+
+
+def test_kinematic_straight_and_constant_turn_match_the_unicycle():
+    r, b = 0.3, 0.25
+    robot = drive(SimRobot([{"model": "kinematic"}] * 2), [[1.0, 1.0], [1.2, 0.6]], "wheel_speed", 10)
+    assert robot.pose[0] == pytest.approx([r * 10.0, 0.0, 0.0], abs=1e-9)
+    v, w = r * 0.9, r * 0.6 / (2 * b)
+    t = 10.0
+    expected = [v / w * np.sin(w * t), v / w * (1 - np.cos(w * t)), np.angle(np.exp(1j * w * t))]
+    assert robot.pose[1] == pytest.approx(expected, abs=1e-9)
+
+
+def test_dynamic_model_accelerates_as_the_closed_form():
+    m, r, u, c = 10.0, 0.3, 0.5, 0.5
+    robot = drive(SimRobot([{}, {"friction": c}]), [[u, u], [u, u]], "torque", 4.0)
+    t = 4.0
+    a = 2 * u / (m * r)
+    assert robot.state[0, 0] == pytest.approx(a * t, rel=1e-9)
+    assert robot.pose[0, 0] == pytest.approx(0.5 * a * t * t, rel=1e-9)
+    rate = 2 * c / (m * r * r)
+    assert robot.state[1, 0] == pytest.approx(u * r / c * (1 - np.exp(-rate * t)), rel=1e-9)
+
+
+def test_dynamic_coasting_on_an_arc_matches_the_circle():
+    robot = SimRobot()
+    robot.reset(open_field(), DT)
+    v, w = 0.4, 0.3
+    robot.state[0] = [v, w, 0.0]
+    for _ in range(200):
+        robot.act(Command(np.zeros((1, 2)), "torque"))
+    t = 200 * DT
+    expected = [v / w * np.sin(w * t), v / w * (1 - np.cos(w * t))]
+    assert robot.pose[0, :2] == pytest.approx(expected, abs=1e-9)
+
+
+def test_torque_is_saturated_and_payload_accelerates_slower():
+    robot = drive(SimRobot([{}, {"payload_mass": 50.0}]), [[5.0, 5.0], [5.0, 5.0]], "torque", 2.0)
+    assert np.all(np.abs(robot.applied) <= 1.87 + 1e-12)
+    v_empty, v_loaded = robot.state[:, 0]
+    assert v_loaded < v_empty
+    assert v_loaded / v_empty == pytest.approx(10.0 / 60.0, rel=1e-9)
+
+
+def test_encoders_count_1000_pulses_per_3_revolutions():
+    # kinematic wheels at 2*pi rad/s for 3 s: exactly 3 revolutions of each wheel
+    robot = drive(SimRobot([{"model": "kinematic", "v_max": 5.0}]), [[2 * np.pi, 2 * np.pi]],
+                  "wheel_speed", 3.0 + 1e-9)
+    assert robot.counts[0] == pytest.approx([1000, 1000], abs=1)
+
+
+def test_odometry_without_noise_stays_close_and_a_radius_error_shows():
+    values = [[1.1, 0.9]] * 2
+    robot = drive(SimRobot([{"model": "kinematic"}, {"model": "kinematic", "odometry_scale": 1.03}]),
+                  values, "wheel_speed", 30.0)
+    error = np.linalg.norm(robot.odom[:, :2] - robot.pose[:, :2], axis=1)
+    assert error[0] < 0.03  # quantisation of 333 counts/rev only
+    assert error[1] > 5 * error[0]
+    obs = robot.sense()
+    assert np.array_equal(obs.pose, robot.odom)
+
+
+def test_ir_sensors_see_front_right_left_and_noise_is_seeded():
+    sc = open_field(circles=[{"center": [3, 0], "radius": 0.5}, {"center": [0, -2], "radius": 0.5},
+                             {"center": [0, 1.5], "radius": 0.5}])
+    robot = SimRobot([{"ir_range": 3.0}, {"ir_noise_std": 0.05}, {"ir_noise_std": 0.05}],
+                     seed=[0, 7, 7])
+    robot.reset(sc, DT)
+    obs = robot.sense()
+    assert obs.front[0] == pytest.approx(3 - 0.5 - 0.3)
+    assert obs.right[0] == pytest.approx(2 - 0.5 - 0.3)
+    assert obs.left[0] == pytest.approx(1.5 - 0.5 - 0.3)
+    assert obs.ir[0, 1] == obs.ir_max[0]  # S2 at -45 degrees sees nothing
+    assert np.array_equal(obs.ir[1], obs.ir[2])  # same seed, same noise
+    assert not np.array_equal(obs.ir[0], obs.ir[1])
+    other = SimRobot([{"ir_noise_std": 0.05}], seed=8)
+    other.reset(sc, DT)
+    assert not np.array_equal(other.sense().ir[0], obs.ir[1])
+
+
+def test_collision_is_detected_on_contact():
+    sc = open_field(walls=[{"start": [2, -2], "end": [2, 2], "thickness": 0.2}])
+    robot = drive(SimRobot([{"model": "kinematic"}]), [[2.0, 2.0]], "wheel_speed", 4.0, sc)
+    truth = robot.truth()
+    assert robot.pose[0, 0] > 1.6 and truth.collided[0] and truth.clearance[0] < 0
+
+
+def test_wrong_command_kind_is_refused():
+    robot = SimRobot()
+    robot.reset(open_field(), DT)
+    with pytest.raises(ValueError, match="needs torque commands"):
+        robot.act(Command(np.zeros((1, 2)), "wheel_speed"))

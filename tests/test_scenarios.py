@@ -1,0 +1,80 @@
+"""Scenario files: every built-in loads; bad files name the file, the key and the reason."""
+
+import numpy as np
+import pytest
+
+from fapf_core.errors import ConfigError
+from fapf_core.scenario import builtin_scenarios, load_scenario
+from fapf_core.world import World
+
+PAPER = {"fig13a", "gnron", "ushape", "static_moving", "moving_target", "maze"}
+GOOD = """
+name = "t"
+bounds = [0, 0, 10, 10]
+[start]
+pose = [1, 1, 0]
+[goal]
+position = [9, 9]
+"""
+
+
+def test_the_paper_scenarios_ship_and_say_where_their_layout_comes_from():
+    assert PAPER <= set(builtin_scenarios())
+    for name in PAPER:
+        sc = load_scenario(name)
+        assert sc.provenance, name
+        assert np.allclose(sc.start.pose[:2], (0, 0))
+
+
+@pytest.mark.parametrize(
+    ("text", "key", "reason"),
+    [
+        (GOOD.replace("[goal]\nposition = [9, 9]", ""), "goal", "missing"),
+        (GOOD + "[[circles]]\ncentre = [1, 2]\nradius = 1\n", "circles[0].centre", "did you mean 'center'"),
+        (GOOD + "[[circles]]\ncenter = [1, 2]\nradius = -1\n", "circles[0].radius", "greater than 0"),
+        (GOOD.replace("[0, 0, 10, 10]", "[10, 0, 0, 10]"), "", "xmin < xmax"),
+        (GOOD + "[[moving]]\nradius = 1\n[moving.motion]\nkind = \"waypoints\"\nspeed = 1\n",
+         "moving[0].motion", "at least 2 waypoints"),
+        ("time_limit = \"long\"\n" + GOOD, "time_limit", "valid number"),
+        (GOOD + "time_limit = 5\n", "goal.time_limit", "did you mean 'time_limit'"),
+        ("name = ", "", "not valid TOML"),
+    ],
+)
+def test_bad_scenario_file_names_file_key_and_reason(tmp_path, text, key, reason):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as err:
+        load_scenario(path)
+    message = str(err.value)
+    assert str(path) in message and key in message and reason in message
+
+
+def test_missing_file_and_unknown_name(tmp_path):
+    with pytest.raises(ConfigError, match="file not found"):
+        load_scenario(tmp_path / "nope.toml")
+    with pytest.raises(ConfigError, match="did you mean 'ushape'"):
+        load_scenario("ushap")
+
+
+def test_grid_and_walls_become_closed_obstacles():
+    world = World.from_scenario(load_scenario("maze"))
+    assert len(world.segments) > 40
+    inside_wall = np.array([[7.5, 13.5]])  # a '#' cell of the maze
+    free = np.array([[0.0, 0.0]])
+    assert world.clearance(inside_wall, 0.0)[0] < 0
+    assert world.clearance(free, 0.0)[0] > 0.5
+    ushape = World.from_scenario(load_scenario("ushape"))
+    assert len(ushape.polygons) == 3 and len(ushape.segments) == 12
+
+
+def test_moving_obstacles_and_goal_follow_their_motion():
+    world = World.from_scenario(load_scenario("static_moving"))
+    a, b = world.circles_at(0.0), world.circles_at(10.0)
+    assert len(a) == len(world.circles) + 2
+    moved = np.linalg.norm(a[-2, :2] - b[-2, :2])
+    assert moved == pytest.approx(0.2 * 10.0, rel=1e-6)  # 0.2 m/s along its first leg
+    target = World.from_scenario(load_scenario("moving_target"))
+    g0, g1 = target.goal_at(0.0), target.goal_at(30.0)
+    assert np.allclose(g0, (0, 16)) and not np.allclose(g0, g1)
+    again = World.from_scenario(load_scenario("moving_target"))
+    assert np.array_equal(again.goal_at(30.0), g1)  # seeded random walk
