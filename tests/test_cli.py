@@ -1,0 +1,54 @@
+"""The `fapf` command, run as a user runs it."""
+
+import pandas as pd
+import pytest
+
+
+def test_run_prints_metrics_and_writes_plot_animation_and_table(cli, tmp_path):
+    png, gif, table = tmp_path / "g.png", tmp_path / "g.gif", tmp_path / "g.parquet"
+    out = cli("run", "gnron", "--set", "planner.knowledge=map", "--plot", str(png),
+              "--animate", str(gif), "--trajectory", str(table))
+    assert out.returncode == 0, out.stderr
+    assert "scenario gnron" in out.stdout and " goal " in out.stdout
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 30_000
+    assert gif.read_bytes()[:6] == b"GIF89a"
+    frame = pd.read_parquet(table)
+    assert {"episode", "t", "x", "y", "x_odom", "v_ref"} <= set(frame.columns) and len(frame) > 100
+
+
+def test_plugins_lists_kind_name_distribution_summary_and_parameters(cli):
+    out = cli("plugins")
+    assert out.returncode == 0
+    assert "planner    mapf         fapf 0.1.0  Modified APF" in out.stdout
+    assert "zeta               = 2.0        [0.05, 10] 1/s^2 tunable" in out.stdout
+    assert "robot      sim" in out.stdout and "controller pid" in out.stdout
+
+
+def test_params_file_and_batch(cli, tmp_path):
+    params = tmp_path / "p.toml"
+    params.write_text('[planner]\nname = "mapf"\n[planner.params]\nknowledge = "map"\n')
+    out = cli("run", "gnron", "--params", str(params), "--batch", "2")
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.count(" goal ") == 2
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["run", "nowhere"], "no such scenario file or built-in name"),
+        (["run", "gnron", "--planner", "mapff"], "did you mean 'mapf'"),
+        (["run", "gnron", "--set", "planner.zeta"], "expected ROLE.NAME=VALUE"),
+        (["run", "gnron", "--set", "plannr.zeta=1"], "did you mean 'planner'"),
+        (["run", "gnron", "--set", "planner.zeta=99"], "outside the allowed range [0.05, 10.0]"),
+        (["run", "gnron", "--set", "robot.mas=3"], "did you mean 'mass'"),
+        (["run", "gnron", "--batch", "0"], "--batch must be >= 1"),
+        (["run", "gnron", "--dt", "fast"], "invalid float value"),
+        (["run", "gnron", "--params", "missing.toml"], "missing.toml: file not found"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
+def test_bad_arguments_exit_2_with_a_clear_message(cli, tmp_path, args, message):
+    out = cli(*args, cwd=tmp_path)
+    assert out.returncode == 2
+    assert message in out.stderr
+    assert not any(tmp_path.iterdir())  # nothing written
