@@ -48,27 +48,37 @@ def _increment(m_c: Array, cover: Array, w_a: Array, w_m: Array) -> tuple[Array,
 
 
 class CentroidTables:
-    """Area and moment of the aggregated output set from label strengths."""
+    """Area and moment of the aggregated output set from label strengths.
+
+    Tables are built lazily, the first time a (label, labels above) pair is needed, and packed
+    into one array (offset 2 per table) so that a whole batch is answered by one `np.interp`.
+    """
 
     def __init__(self, mf_grid: Array, w_a: Array, w_m: Array) -> None:
         k, n = mf_grid.shape
         if k > MAX_LABELS:
             raise ValueError(f"fast centroid supports at most {MAX_LABELS} output labels, got {k}")
-        self.k = k
-        cover = np.zeros((2**k, n))
+        self.k, self.mf, self.w_a, self.w_m = k, mf_grid, w_a, w_m
+        self.cover = np.zeros((2**k, n))
         for mask in range(1, 2**k):
             low = (mask & -mask).bit_length() - 1
-            cover[mask] = np.maximum(cover[mask & (mask - 1)], mf_grid[low])
-        xps, fps = [], []
-        for c in range(k):
-            for mask in range(2**k):
-                xp, fp = _increment(mf_grid[c], cover[mask], w_a, w_m)
-                xps.append(xp)
-                fps.append(fp)
-        self.xp = np.concatenate([2.0 * key + xp for key, xp in enumerate(xps)])
-        self.fp = np.concatenate(fps)
-        self._bounds = np.cumsum([0] + [len(xp) for xp in xps])
+            self.cover[mask] = np.maximum(self.cover[mask & (mask - 1)], mf_grid[low])
+        self.slot_of = np.full(k * 2**k, -1)  # key -> position in the packed table
+        self._xps: list[Array] = []
+        self._fps: list[Array] = []
+        self.xp = self.fp = np.zeros(0)
         self._lists: dict[int, tuple[list[float], list[float], list[float]]] = {}
+
+    def _build(self, keys: list[int]) -> None:
+        """Append the tables of new keys and repack (rare: only while new label sets appear)."""
+        for key in keys:
+            c, above = key >> self.k, key & (2**self.k - 1)
+            xp, fp = _increment(self.mf[c], self.cover[above], self.w_a, self.w_m)
+            self.slot_of[key] = len(self._xps)
+            self._xps.append(xp)
+            self._fps.append(fp)
+        self.xp = np.concatenate([2.0 * i + xp for i, xp in enumerate(self._xps)])
+        self.fp = np.concatenate(self._fps)
 
     def moments(self, strengths: Array) -> tuple[Array, Array]:
         """Area and first moment (B,) for strengths (B, K)."""
@@ -79,16 +89,20 @@ class CentroidTables:
         idx = np.argsort(-strengths, axis=1, kind="stable")[:, :n]
         s = np.take_along_axis(strengths, idx, axis=1)
         bits = np.left_shift(1, idx)
-        above = np.cumsum(bits, axis=1) - bits
-        fm = np.interp(2.0 * ((idx << self.k) + above) + s, self.xp, self.fp)
+        slots = self.slot_of[(idx << self.k) + np.cumsum(bits, axis=1) - bits]
+        if slots.min() < 0:
+            keys = (idx << self.k) + np.cumsum(bits, axis=1) - bits
+            self._build(np.unique(keys[slots < 0]).tolist())
+            slots = self.slot_of[keys]
+        fm = np.interp(2.0 * slots + s, self.xp, self.fp)
         return fm.real.sum(axis=1), fm.imag.sum(axis=1)
 
     def _list(self, key: int) -> tuple[list[float], list[float], list[float]]:
         if key not in self._lists:
-            part = slice(self._bounds[key], self._bounds[key + 1])
-            fp = self.fp[part]
-            xp = (self.xp[part] - 2.0 * key).tolist()
-            self._lists[key] = (xp, fp.real.tolist(), fp.imag.tolist())
+            if self.slot_of[key] < 0:
+                self._build([key])
+            xp, fp = self._xps[self.slot_of[key]], self._fps[self.slot_of[key]]
+            self._lists[key] = (xp.tolist(), fp.real.tolist(), fp.imag.tolist())
         return self._lists[key]
 
     def moments_scalar(self, strengths: dict[int, float]) -> tuple[float, float]:

@@ -1,0 +1,214 @@
+"""Fuzzy toolkit: membership shapes, defuzzifiers, rule-table checks, batching and the fast path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fapf_core.errors import ConfigError
+from fapf_core.fuzzy import defuzz
+from fapf_core.fuzzy.inference import Mamdani
+from fapf_core.fuzzy.membership import MF, dsigmf, gaussmf, sigmf, trapmf, trimf
+from fapf_core.fuzzy.pd import (
+    LABELS,
+    MAC_VICAR_WHELAN,
+    centres_from_ratios,
+    mac_vicar_whelan,
+    pd_flc,
+)
+from fapf_core.fuzzy.rules import RuleBase
+from fapf_core.fuzzy.variables import Variable
+
+
+def test_triangle_and_trapezoid_at_known_points():
+    x = np.array([-1.0, 0.0, 0.5, 1.0, 1.5, 2.0, 3.0])
+    assert np.allclose(trimf(x, 0.0, 1.0, 2.0), [0, 0, 0.5, 1, 0.5, 0, 0])
+    assert np.allclose(trapmf(x, 0.0, 1.0, 1.5, 3.0), [0, 0, 0.5, 1, 1, 2 / 3, 0])
+    # shoulders: a == b is 1 from a on, c == d is 1 up to d
+    assert np.allclose(trapmf(x, -1.0, -1.0, 0.0, 1.0), [1, 1, 0.5, 0, 0, 0, 0])
+    assert np.allclose(trimf(x, 1.0, 2.0, 2.0), [0, 0, 0, 0, 0.5, 1, 0])
+
+
+def test_sigmoid_dsigmoid_gauss_at_known_points():
+    assert np.allclose(sigmf([0.0, 1.0], 1.0, 2.0), [1 / (1 + np.e**2), 0.5])
+    assert np.allclose(sigmf([0.0], 0.0, -5.0), [0.5])
+    bump = dsigmf([-10.0, 0.0, 10.0], -1.0, 8.0, 1.0, 8.0)
+    assert bump[0] < 1e-6 and bump[2] < 1e-6 and bump[1] == pytest.approx(1 - 2 / (1 + np.e**8))
+    # different slopes would dip below zero far right: clipped to a valid membership
+    assert dsigmf([5.0], 0.0, 1.0, 1.0, 10.0)[0] >= 0.0
+    assert np.allclose(gaussmf([0.0, 1.0], 0.0, 1.0), [1.0, np.exp(-0.5)])
+
+
+def test_mf_params_per_batch_item_and_scalar_path():
+    mf = MF.make("tri", [0.0, -1.0], 1.0, 2.0)  # two parameter sets
+    assert mf.batch == 2
+    assert np.allclose(mf(np.array([0.5, 0.0])), [0.5, 0.5])
+    assert mf(np.linspace(0, 2, 5)[None, :]).shape == (2, 5)
+    shared = MF.make("gauss", 0.3, 0.2)
+    assert shared.scalar(0.1) == pytest.approx(float(shared(np.array([0.1]))[0]))
+    with pytest.raises(ValueError, match="unknown membership shape 'bell'"):
+        MF.make("bell", 1, 2, 3)
+
+
+def test_defuzzifiers_on_hand_computable_sets():
+    grid = np.linspace(0.0, 4.0, 401)
+    box = ((grid >= 1.0) & (grid <= 3.0)).astype(float)[None, :]
+    tri = trimf(grid, 0.0, 3.0, 4.0)[None, :]  # centroid (0 + 3 + 4) / 3
+    assert defuzz.centroid(grid, box, -1)[0] == pytest.approx(2.0)
+    assert defuzz.centroid(grid, tri, -1)[0] == pytest.approx(7 / 3)
+    assert defuzz.bisector(grid, box, -1)[0] == pytest.approx(2.0)
+    assert defuzz.bisector(grid, tri, -1)[0] == pytest.approx(np.sqrt(6), abs=1e-3)  # x^2/6 = 1
+    assert defuzz.mean_of_maximum(grid, box, -1)[0] == pytest.approx(2.0)
+    assert defuzz.mean_of_maximum(grid, tri, -1)[0] == pytest.approx(3.0)
+    s, centres = np.array([[0.25, 0.75]]), np.array([[1.0, 3.0]])
+    assert defuzz.weighted_average(s, centres, -1)[0] == pytest.approx(2.5)
+
+
+def test_defuzzifiers_return_default_for_an_empty_set():
+    grid = np.linspace(-1, 1, 11)
+    empty = np.zeros((2, 11))
+    for method in defuzz.GRID_METHODS.values():
+        assert np.array_equal(method(grid, empty, 0.25), [0.25, 0.25])
+    assert defuzz.weighted_average(np.zeros((1, 2)), np.ones((1, 2)), 0.25)[0] == 0.25
+
+
+def test_mac_vicar_whelan_table_is_the_index_sum_rule():
+    base = mac_vicar_whelan()
+    assert len(base) == 49
+    for (i, j), c in zip(base.antecedents.tolist(), base.consequents.tolist(), strict=True):
+        assert c == min(max(i + j - 3, 0), 6)
+
+
+def _replace_cell(row: str, col_index: int, label: str) -> str:
+    lines = MAC_VICAR_WHELAN.strip().splitlines()
+    for n, line in enumerate(lines):
+        cells = line.split()
+        if cells[0] == row and n > 0:
+            cells[col_index + 1] = label
+            lines[n] = " ".join(cells)
+    return "\n".join(lines)
+
+
+def test_rule_table_refuses_incomplete_discontinuous_and_unknown():
+    kw = {"rows": LABELS, "cols": LABELS, "output": LABELS}
+    with pytest.raises(ConfigError, match="row NS, column Z: incomplete"):
+        RuleBase.from_grid(_replace_cell("NS", 3, "-"), **kw)
+    with pytest.raises(ConfigError, match="neighbouring rules may differ by at most one label"):
+        RuleBase.from_grid(_replace_cell("Z", 3, "PB"), **kw)
+    with pytest.raises(ConfigError, match="unknown label 'PMM' \\(did you mean 'PM'\\?\\)"):
+        RuleBase.from_grid(_replace_cell("Z", 3, "PMM"), **kw)
+    with pytest.raises(ConfigError, match="expected rows"):
+        RuleBase.from_grid(MAC_VICAR_WHELAN.replace("\n    PM ", "\n    PX "), **kw)
+
+
+def test_rule_list_refuses_inconsistent_and_missing_rules():
+    labels = (("N", "P"), ("N", "P"))
+    rules = [(("N", "N"), "N"), (("N", "P"), "Z"), (("P", "N"), "Z"), (("P", "P"), "P")]
+    base = RuleBase.from_rules(rules, labels, ("N", "Z", "P"))
+    assert base.grid() == [["N", "Z"], ["Z", "P"]]
+    with pytest.raises(ConfigError, match="inconsistent: IF N AND P THEN P"):
+        RuleBase.from_rules([*rules, (("N", "P"), "P")], labels, ("N", "Z", "P"))
+    with pytest.raises(ConfigError, match="no rule for P AND P"):
+        RuleBase.from_rules(rules[:3], labels, ("N", "Z", "P"))
+    partial = RuleBase.from_rules(rules[:3], labels, ("N", "Z", "P"), complete=False)
+    assert len(partial) == 3
+
+
+def _two_rule_system(default: float | None = None) -> Mamdani:
+    x = Variable(
+        "x", 0.0, 1.0, {"low": MF.make("tri", 0.0, 0.0, 0.3), "high": MF.make("tri", 0.7, 1.0, 1.0)}
+    )
+    y = Variable(
+        "y",
+        -1.0,
+        1.0,
+        {"neg": MF.make("trap", -1, -1, -0.5, 0), "pos": MF.make("trap", 0, 0.5, 1, 1)},
+    )
+    rules = RuleBase.from_rules([(("low",), "neg"), (("high",), "pos")], [x.labels], y.labels)
+    return Mamdani([x], y, rules, default=default)
+
+
+def test_no_rule_fires_gives_the_default_not_nan():
+    system = _two_rule_system()
+    out = system(np.array([0.5, 0.0, 1.0]))
+    assert out[0] == 0.0  # universe midpoint
+    assert out[1] < -0.5 and out[2] > 0.5
+    assert system.scalar(0.5) == 0.0
+    assert _two_rule_system(default=0.3)(np.array([0.5]))[0] == 0.3
+    assert np.array_equal(system.activations(np.array([0.5])), [[0.0, 0.0]])
+
+
+def test_activations_are_inspectable_per_rule():
+    flc = pd_flc(centres_from_ratios(1.0, 2 / 3, 0.5), *[centres_from_ratios(1.0, 2 / 3, 0.5)] * 2)
+    alpha = flc.activations(np.array([0.0, 1 / 6]), np.array([0.0, 0.0]))
+    assert alpha.shape == (2, 49)
+    z_z = 3 * 7 + 3  # row Z, column Z
+    assert alpha[0, z_z] == 1.0 and alpha[0].sum() == 1.0
+    assert alpha[1, z_z] == pytest.approx(0.5) and alpha[1, 4 * 7 + 3] == pytest.approx(0.5)
+
+
+def _random_centres(rng: np.random.Generator, n: int) -> np.ndarray:
+    return centres_from_ratios(
+        rng.uniform(0.4, 1, n), rng.uniform(0.2, 0.9, n), rng.uniform(0.2, 0.9, n)
+    )
+
+
+@pytest.mark.parametrize("and_op", ["min", "prod"])
+@pytest.mark.parametrize("method", ["centroid", "bisector", "mom", "weighted_average"])
+def test_batch_with_per_item_params_equals_item_by_item(and_op, method):
+    rng = np.random.default_rng(3)
+    b = 6
+    cs = [_random_centres(rng, b) for _ in range(3)]
+    e, de = rng.uniform(-1.2, 1.2, (2, b))
+
+    def build(c):
+        flc = pd_flc(*c, and_op=and_op)
+        return Mamdani(flc.inputs, flc.output, flc.rules, and_op=and_op, defuzz=method, default=0.0)
+
+    batched = build(cs)(e, de)
+    single = [
+        build([c[i : i + 1] for c in cs])(e[i : i + 1], de[i : i + 1], path="general")[0]
+        for i in range(b)
+    ]
+    assert np.allclose(batched, single, atol=1e-12)
+    shared = build([c[:1] for c in cs])(e, de)
+    assert not np.allclose(batched, shared, atol=1e-3)  # per-item parameters really matter
+
+
+@pytest.mark.parametrize("and_op", ["min", "prod"])
+def test_fast_path_equals_general_path(and_op):
+    rng = np.random.default_rng(7)
+    cs = [_random_centres(rng, 1) for _ in range(3)]
+    flc = pd_flc(*cs, and_op=and_op)
+    e, de = rng.uniform(-1.2, 1.2, (2, 3000))
+    general = flc(e, de, path="general")
+    assert np.allclose(flc(e, de, path="fast"), general, atol=1e-9)
+    scalar = [flc.scalar(a, b) for a, b in zip(e[:300], de[:300], strict=True)]
+    assert np.allclose(scalar, general[:300], atol=1e-9)
+    assert np.allclose(
+        [flc(e[i : i + 1], de[i : i + 1])[0] for i in range(50)], general[:50], atol=1e-9
+    )
+
+
+def test_fast_path_with_gaussian_inputs_many_labels_active():
+    g = np.linspace(-1, 1, 5)
+    var = Variable("x", -1, 1, {f"L{i}": MF.make("gauss", c, 0.4) for i, c in enumerate(g)})
+    out = Variable(
+        "u", -1, 1, {f"L{i}": MF.make("tri", c - 0.5, c, c + 0.5) for i, c in enumerate(g)}
+    )
+    rules = RuleBase.from_rules(
+        [((f"L{i}",), f"L{4 - i}") for i in range(5)], [var.labels], out.labels
+    )
+    system = Mamdani([var], out, rules)
+    x = np.random.default_rng(1).uniform(-1, 1, 500)
+    assert np.allclose(system(x, path="fast"), system(x, path="general"), atol=1e-9)
+    assert np.allclose(
+        [system.scalar(v) for v in x[:50]], system(x[:50], path="general"), atol=1e-9
+    )
+
+
+def test_fast_path_refused_when_output_mfs_differ_per_item():
+    rng = np.random.default_rng(0)
+    flc = pd_flc(*[_random_centres(rng, 2) for _ in range(3)])
+    with pytest.raises(ValueError, match="no fast path"):
+        flc(np.zeros(2), np.zeros(2), path="fast")
