@@ -29,7 +29,7 @@ def test_boot_announcement_and_handshake(board):
     assert boot == sl.HelloReply(sl.PROTOCOL_VERSION, len(sl.PARAMS), 50, sl.MAX_PAYLOAD)
     n = len(board.received)
     board.send(Msg.HELLO)
-    board.run_ms(1)
+    board.run_ms(3)  # the 11-byte reply takes 1 ms on the wire
     assert board.replies(n) == [boot]
 
 
@@ -77,9 +77,9 @@ def test_watchdog_timeout_is_configurable(board):
     last_frame_ms = board.ms
     board.run_ms(90)
     assert board.motors() == (128, -128)
-    board.run_ms(12)
-    assert board.motors() == (0, 0)
-    assert board.ms - last_frame_ms <= 102
+    while board.motors() != (0, 0):
+        board.run_ms(1)
+    assert board.ms - last_frame_ms <= 101
 
 
 def test_emergency_stop_latches_until_hello(board):
@@ -106,15 +106,17 @@ def corruptions(wire: bytes, rng: random.Random) -> list[bytes]:
     """Broken versions of one frame: bit flips, truncations, garbage, oversize."""
     body = wire[:-1]
     out = []
-    for _ in range(12):
+    while len(out) < 12:
         flipped = bytearray(body)
         flipped[rng.randrange(len(body))] ^= 1 << rng.randrange(8)
-        out.append(bytes(flipped).replace(b"\x00", b"\x01") + b"\x00")
+        if 0 not in flipped:  # a flip to 0x00 would be a delimiter, i.e. a truncation
+            out.append(bytes(flipped) + b"\x00")
     out += [body[:cut] + b"\x00" for cut in (1, 3, len(body) // 2, len(body) - 1)]
+    out.append(body[:4] + body[5:] + b"\x00")  # a byte lost in the middle
     out += [bytes(rng.randrange(1, 256) for _ in range(rng.randrange(1, 40))) + b"\x00"
             for _ in range(6)]
     out.append(bytes(rng.randrange(1, 256) for _ in range(200)) + b"\x00")
-    out.append(body + body + b"\x00")  # two frames' worth without a delimiter
+    out.append(body * 5 + b"\x00")  # valid frames run together past 72 bytes without a delimiter
     return out
 
 
@@ -133,7 +135,7 @@ def test_corrupted_frames_are_rejected_counted_and_never_acted_on(board):
     assert errors(after) - errors(before) == len(bad)
     assert after.rx_ok == before.rx_ok
     assert after.err_oversize - before.err_oversize == 2
-    assert after.err_crc > before.err_crc and after.err_length > before.err_length
+    assert after.err_crc > before.err_crc and after.err_cobs > before.err_cobs
     board.send(Msg.WHEEL_COMMAND, sl.wheel_command(1.0, 1.0))  # the parser is back in step
     assert board.motors() == (255, 255)
 

@@ -1,0 +1,89 @@
+// FAPF robot firmware for the Arduino Mega 2560: the thin hardware layer.
+// Everything that can be tested on a PC is in ../fapf (board.c); this file reads the encoders and
+// the IR sensors, drives the L298N, and moves bytes between UART0 and the board logic without ever
+// waiting for the link. Pin map: ../README.md.
+
+#include <board.h>
+
+// Encoders: each rising edge of channel A (an external interrupt) is one count, 1000 per 3 wheel
+// revolutions; channel B, read in the ISR, gives the direction. Plain inputs: the encoder boards
+// drive the lines (add external pull-ups for open-collector encoders).
+const uint8_t ENC_LEFT_A = 2, ENC_RIGHT_A = 3, ENC_LEFT_B = 30, ENC_RIGHT_B = 31;
+// L298N: ENA/ENB take the PWM, IN1..IN4 the direction.
+const uint8_t EN_RIGHT = 5, EN_LEFT = 6;
+const uint8_t IN1_RIGHT = 24, IN2_RIGHT = 25, IN3_LEFT = 26, IN4_LEFT = 27;
+// High while a control step runs: lets the emulator and a logic analyser time it.
+const uint8_t STEP_PIN = 13;
+const uint8_t IR_PINS[IR_COUNT] = {A0, A1, A2, A3, A4};
+
+static board_t board;
+static volatile int32_t count_left, count_right;
+static uint32_t next_step_ms;
+
+// Forward (the wheel rolls the robot forward) when B is low at the rising edge of A.
+static void on_left_pulse() { count_left += digitalRead(ENC_LEFT_B) ? -1 : 1; }
+static void on_right_pulse() { count_right += digitalRead(ENC_RIGHT_B) ? -1 : 1; }
+
+static void drive(uint8_t en, uint8_t in_a, uint8_t in_b, int16_t pwm)
+{
+    digitalWrite(in_a, pwm > 0 ? HIGH : LOW);
+    digitalWrite(in_b, pwm < 0 ? HIGH : LOW);
+    analogWrite(en, pwm < 0 ? -pwm : pwm);
+}
+
+static void read_inputs(board_inputs_t *in)
+{
+    noInterrupts();  // 32-bit counters: read both halves of each in one piece
+    in->enc_left = count_left;
+    in->enc_right = count_right;
+    interrupts();
+    for (uint8_t i = 0; i < IR_COUNT; i++)
+        in->ir_mv[i] = (uint16_t)((uint32_t)analogRead(IR_PINS[i]) * 5000UL / 1023UL);
+}
+
+// Hands queued bytes to the serial driver only as far as its buffer has room.
+static void send_pending()
+{
+    uint8_t chunk[64];
+    int room = Serial.availableForWrite();
+    size_t n = board_tx_take(&board, chunk, room > 0 ? (size_t)room : 0);
+    if (n)
+        Serial.write(chunk, n);
+}
+
+void setup()
+{
+    pinMode(ENC_LEFT_A, INPUT);
+    pinMode(ENC_RIGHT_A, INPUT);
+    pinMode(ENC_LEFT_B, INPUT);
+    pinMode(ENC_RIGHT_B, INPUT);
+    const uint8_t outputs[] = {EN_RIGHT, EN_LEFT, IN1_RIGHT, IN2_RIGHT, IN3_LEFT, IN4_LEFT, STEP_PIN};
+    for (uint8_t pin : outputs) {
+        pinMode(pin, OUTPUT);
+        digitalWrite(pin, LOW);
+    }
+    attachInterrupt(digitalPinToInterrupt(ENC_LEFT_A), on_left_pulse, RISING);
+    attachInterrupt(digitalPinToInterrupt(ENC_RIGHT_A), on_right_pulse, RISING);
+    Serial.begin(115200);
+    board_init(&board, millis());
+    next_step_ms = millis() + BOARD_PERIOD_MS;
+}
+
+void loop()
+{
+    uint32_t now = millis();
+    while (Serial.available() > 0)  // at most the 64 bytes the driver has buffered
+        board_receive(&board, (uint8_t)Serial.read(), now);
+    board_poll(&board, now);
+    if ((int32_t)(now - next_step_ms) >= 0) {
+        next_step_ms += BOARD_PERIOD_MS;
+        digitalWrite(STEP_PIN, HIGH);
+        board_inputs_t in;
+        read_inputs(&in);
+        board_control_step(&board, &in, now);
+        digitalWrite(STEP_PIN, LOW);
+    }
+    drive(EN_RIGHT, IN1_RIGHT, IN2_RIGHT, board.pwm_right);
+    drive(EN_LEFT, IN3_LEFT, IN4_LEFT, board.pwm_left);
+    send_pending();
+}

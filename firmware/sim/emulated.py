@@ -1,0 +1,170 @@
+"""The firmware ELF on an emulated ATmega2560, driven in lockstep from Python (see harness.c).
+
+The board's UART0 is a real pseudo-terminal opened with pyserial; the harness's stdin/stdout is the
+control channel for time, pins and analog inputs.  Nothing here depends on the host's speed: the
+chip advances only in `run`, host bytes enter it at the cycle where they were written, and after
+each `run` we have read exactly the bytes the board sent up to that cycle.
+"""
+
+from __future__ import annotations
+
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+import serial
+
+from fapf_plugins.robots import serial_link as sl
+
+F_CPU = 16_000_000
+CYCLES_PER_MS = F_CPU // 1000
+# simavr's UART moves a byte in 11 bit times at the firmware's 117647 baud (115200 with U2X):
+# about 1500 cycles, measured 1525 per byte in and 1496 out.
+CYCLES_PER_BYTE = 1525
+REACTION_CYCLES = 8000  # measured: the board acts on a frame within about 5600 cycles of its last byte
+MAX_CHUNK = 32  # host bytes per run: half the emulated UART's input FIFO
+
+# GP2Y0A21 curve of firmware/fapf/ir.c as (mV, mm); distance_to_mv inverts it for the ADC inputs.
+IR_CURVE = ((400, 800), (450, 700), (500, 600), (600, 500), (750, 400), (900, 300), (1300, 200),
+            (1650, 150), (2300, 100))
+
+
+def distance_to_mv(metres: float) -> int:
+    """Sensor output voltage for an obstacle at this distance (clipped to 0.1..0.8 m)."""
+    mm = min(max(metres * 1000.0, 100.0), 800.0)
+    for (v0, d0), (v1, d1) in zip(IR_CURVE, IR_CURVE[1:], strict=False):
+        if d1 <= mm <= d0:
+            return round(v0 + (v1 - v0) * (d0 - mm) / (d0 - d1))
+    raise AssertionError("unreachable: mm is clipped to the curve")
+
+
+@dataclass(frozen=True)
+class Received:
+    cycle: int  # emulated cycle of the run after which the frame had arrived
+    frame: sl.Frame
+
+
+class EmulatedBoard:
+    def __init__(self, harness: Path, elf: Path, timeout: float = 10.0) -> None:
+        self.proc = subprocess.Popen(
+            [str(harness), str(elf)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+            stderr=subprocess.DEVNULL,
+        )
+        first = self._reply()
+        if not first.startswith("pty "):
+            raise RuntimeError(f"harness did not start: {first!r}")
+        self.port = serial.Serial(first.split()[1], 115200, timeout=timeout)
+        self.timeout = timeout
+        self.cycle = 0
+        self.received: list[Received] = []
+        self.decoder = sl.FrameDecoder()
+        self._read_total = 0
+        self._unannounced = 0
+        self._seq = 0
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self._command("quit", reply=False)
+            self.proc.wait(timeout=5)
+        self.port.close()
+
+    def __enter__(self) -> EmulatedBoard:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # Time.
+    def run(self, cycles: int) -> list[Received]:
+        """Advance the chip; return the frames the board sent meanwhile."""
+        reply = self._command(f"run {cycles} {self._unannounced}").split()
+        self._unannounced = 0
+        if reply[0] != "ok":
+            raise RuntimeError(f"harness: {' '.join(reply)}")
+        self.cycle, sent = int(reply[1]), int(reply[2])
+        data = self.port.read(sent - self._read_total)
+        self._read_total += len(data)
+        if self._read_total != sent:
+            raise TimeoutError(f"pty gave {self._read_total} of {sent} board bytes")
+        new = [Received(self.cycle, f) for f in self.decoder.feed(data)]
+        self.received += new
+        return new
+
+    def run_ms(self, ms: float) -> list[Received]:
+        return self.run(round(ms * CYCLES_PER_MS))
+
+    @property
+    def ms(self) -> float:
+        return self.cycle / CYCLES_PER_MS
+
+    # Link.
+    def write(self, data: bytes) -> list[Received]:
+        """Send raw bytes and run until the board has read and acted on them (their wire time plus
+        REACTION_CYCLES); return the frames received meanwhile."""
+        got = []
+        for i in range(0, len(data), MAX_CHUNK):
+            chunk = data[i : i + MAX_CHUNK]
+            self.port.write(chunk)
+            self.port.flush()
+            self._unannounced += len(chunk)
+            got += self.run(len(chunk) * CYCLES_PER_BYTE + REACTION_CYCLES)
+        return got
+
+    def frame(self, msg: int, payload: bytes = b"", version: int = sl.PROTOCOL_VERSION) -> bytes:
+        """The wire bytes of the next host frame (consumes a sequence number)."""
+        wire = sl.encode_frame(sl.Frame(msg, self._seq & 0xFFFF, payload, version))
+        self._seq += 1
+        return wire
+
+    def send(self, msg: int, payload: bytes = b"", version: int = sl.PROTOCOL_VERSION) -> int:
+        """Send one frame; return its sequence number."""
+        seq = self._seq & 0xFFFF
+        self.write(self.frame(msg, payload, version))
+        return seq
+
+    def replies(self, since: int = 0) -> list:
+        """Typed board messages received from index `since` on."""
+        return [sl.parse_reply(r.frame) for r in self.received[since:]]
+
+    def telemetry(self) -> sl.Telemetry:
+        """The last telemetry frame received."""
+        for r in reversed(self.received):
+            if r.frame.type == sl.Msg.TELEMETRY:
+                return sl.parse_reply(r.frame)  # type: ignore[return-value]
+        raise LookupError("no telemetry yet")
+
+    # Pins.
+    def set_adc(self, channel: int, millivolts: int) -> None:
+        self._expect_ok(f"adc {channel} {millivolts}")
+
+    def encoder_counts(self, right: int, left: int) -> None:
+        """Counts each wheel turns during the next run (spread evenly over it)."""
+        self._expect_ok(f"enc {right} {left}")
+
+    def motors(self) -> tuple[int, int]:
+        """Signed PWM (-255..255) on the right and left L298N channels, read from the registers."""
+        _, right, left = self._command("motor").split()
+        return int(right), int(left)
+
+    def step_cycles(self) -> tuple[int, int, int]:
+        """Control steps so far, cycles of the last one, and the maximum."""
+        _, count, last, worst = self._command("step").split()
+        return int(count), int(last), int(worst)
+
+    def _expect_ok(self, line: str) -> None:
+        reply = self._command(line)
+        if reply != "ok":
+            raise RuntimeError(f"harness: {line!r} -> {reply!r}")
+
+    def _command(self, line: str, reply: bool = True) -> str:
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(line + "\n")
+        self.proc.stdin.flush()
+        return self._reply() if reply else ""
+
+    def _reply(self) -> str:
+        assert self.proc.stdout is not None
+        line = self.proc.stdout.readline()
+        if not line:
+            raise RuntimeError(f"harness exited with {self.proc.wait()}")
+        return line.strip()
