@@ -10,7 +10,8 @@ SRAM = 8 * 1024
 
 def sizes(elf) -> dict[str, int]:
     out = subprocess.run(["avr-size", "-A", str(elf)], capture_output=True, text=True, check=True)
-    return {f[0]: int(f[1]) for f in (line.split() for line in out.stdout.splitlines()) if len(f) == 3}
+    rows = (line.split() for line in out.stdout.splitlines())
+    return {f[0]: int(f[1]) for f in rows if len(f) == 3 and f[0].startswith(".")}
 
 
 def test_elf_fits_with_headroom(elf):
