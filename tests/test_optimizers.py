@@ -262,3 +262,24 @@ def test_registry_finds_the_optimizers(name: str, cls: type) -> None:
     found = get_registry().get("optimizer", name)
     assert found is cls and issubclass(found, Optimizer)
     assert found.summary and found.Params is cls.Params
+
+
+def test_random_blocks_do_not_change_the_trajectory() -> None:
+    def history(block: int) -> list:
+        opt = PSO([-5] * 3, [5] * 3, {"swarm_size": 7, "iterations": 40}, seed=4)
+        opt._block = block
+        return minimize(opt, rastrigin).history
+
+    assert history(1) == history(3) == history(1000)
+
+
+@pytest.mark.parametrize("cls", [PSO, DE])
+def test_patience_is_reset_by_every_improvement(cls: type) -> None:
+    """The same member stays best and improves every time: never stale."""
+    opt = cls([0] * 2, [1] * 2, {"iterations": 30, "patience": 1}, seed=0)
+    while opt.stop_reason is None:
+        x = opt.ask()
+        fitness = np.full(len(x), 10.0)
+        fitness[0] = -opt.iterations
+        opt.tell(x, fitness)
+    assert opt.stop_reason == "budget" and opt.result().fun == -29.0

@@ -67,10 +67,13 @@ class PopulationOptimizer(Optimizer):
         self.mem_x: Array | None = None  # (N, D) best point of each member
         self.mem_f: Array | None = None  # (N,) its fitness
         self.best_i = 0  # index of the best member
+        self.best_f = np.inf  # its fitness
         self._stale = 0
         self._stop: str | None = None
         self._pending: Array | None = None
         self._ones = np.ones(self.n)
+        self._better = np.zeros(self.n, dtype=bool)
+        self._better_rows = self._better[:, None]  # (N, 1) view: selects whole rows
 
     def refuse(self, field: str, reason: str) -> ConfigError:
         """A ConfigError naming this plugin and `field`, for checks across parameters."""
@@ -104,15 +107,14 @@ class PopulationOptimizer(Optimizer):
         if self.mem_x is None:
             self.mem_x = np.array(x, dtype=float)
             self.mem_f = np.where(np.isnan(f), np.inf, f)
-            previous = np.inf
         else:
-            better = f < self.mem_f
-            np.copyto(self.mem_x, x, where=better[:, None])
-            np.copyto(self.mem_f, f, where=better)
-            previous = self.mem_f[self.best_i]
+            np.less(f, self.mem_f, out=self._better)  # NaN is never better
+            np.copyto(self.mem_x, x, where=self._better_rows)
+            np.copyto(self.mem_f, f, where=self._better)
         self.best_i = i = int(self.mem_f.argmin())
         best = float(self.mem_f[i])
-        self._stale = 0 if best < previous - self.params.ftol else self._stale + 1
+        self._stale = 0 if best < self.best_f - self.params.ftol else self._stale + 1
+        self.best_f = best
         self.history.append((best, float(f.dot(self._ones)) / self.n))  # dot: 2x faster than sum
         self.iterations += 1
         self.evaluations += self.n
@@ -132,7 +134,7 @@ class PopulationOptimizer(Optimizer):
             raise RuntimeError(f"{self.name}: no result before the first tell()")
         return OptimizeResult(
             x=self.mem_x[self.best_i].copy(),
-            fun=float(self.mem_f[self.best_i]),
+            fun=self.best_f,
             evaluations=self.evaluations,
             iterations=self.iterations,
             reason=self._stop or "running",

@@ -105,7 +105,11 @@ class PSO(PopulationOptimizer):
         k = p.neighbours
         self._ring = (np.arange(self.n)[:, None] + np.arange(-k, k + 1)) % self.n
         self._rows = np.arange(self.n)
-        self._r = np.empty((2, *shape))  # buffers reused every iteration
+        # Random numbers come in blocks of ~32k doubles: ~5 % faster, and the same stream (so the
+        # same trajectory) as drawing (2, N, D) every iteration.
+        self._block = max(1, 2**15 // (2 * self.n * self.dim))
+        self._r = np.empty((0, 2, *shape))
+        self._used = 0
         self._d1, self._d2 = np.empty(shape), np.empty(shape)
         self.x: Array | None = None  # (N, D) positions last asked
         self.v: Array = np.zeros(shape)  # (N, D) velocities
@@ -132,8 +136,11 @@ class PSO(PopulationOptimizer):
         if self.mem_x is None:
             self.x = self.lower + self.span * self.rng.random((self.n, self.dim))
             return self.x
-        x, v, r, d1, d2 = self.x, self.v, self._r, self._d1, self._d2
-        self.rng.random(out=r)
+        x, v, d1, d2 = self.x, self.v, self._d1, self._d2
+        if self._used == len(self._r):
+            self._r, self._used = self.rng.random((self._block, 2, self.n, self.dim)), 0
+        r = self._r[self._used]
+        self._used += 1
         np.subtract(self.mem_x, x, out=d1)
         d1 *= r[0]
         np.subtract(self.neighbourhood_best(), x, out=d2)
