@@ -1,0 +1,86 @@
+"""Fuzzing the frame parsers: the C one under AddressSanitizer and UBSan, driven by hypothesis and
+compared with the Python decoder, which is fuzzed on its own too."""
+
+from __future__ import annotations
+
+import struct
+import subprocess
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from fapf_plugins.robots import serial_link as sl
+
+valid = st.builds(sl.Frame, st.integers(0, 255), st.integers(0, 0xFFFF),
+                  st.binary(max_size=sl.MAX_PAYLOAD), st.integers(0, 3)).map(sl.encode_frame)
+
+
+@st.composite
+def mutated(draw) -> bytes:
+    """A valid frame with a few bit flips, cuts, insertions or deletions."""
+    wire = bytearray(draw(valid))
+    for _ in range(draw(st.integers(1, 4))):
+        i = draw(st.integers(0, len(wire) - 1))
+        op = draw(st.sampled_from(["flip", "cut", "insert", "delete"]))
+        if op == "flip":
+            wire[i] ^= 1 << draw(st.integers(0, 7))
+        elif op == "cut":
+            del wire[i:]
+            wire.append(0)
+        elif op == "insert":
+            wire.insert(i, draw(st.integers(0, 255)))
+        elif len(wire) > 1:
+            del wire[i]
+    return bytes(wire)
+
+
+streams = st.lists(st.one_of(valid, mutated(), st.binary(max_size=120),
+                             st.binary(min_size=73, max_size=300).map(lambda b: b.replace(b"\0", b"\1")),
+                             st.just(b"\0")), max_size=8).map(b"".join)
+
+
+@pytest.fixture(scope="module")
+def fuzz_driver(host_build):
+    proc = subprocess.Popen([str(host_build / "fuzz_frames")], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env={"ASAN_OPTIONS": "detect_leaks=0:abort_on_error=1"})
+    yield proc
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0, err.decode()[-3000:]
+
+
+def run_c_parser(proc, data: bytes) -> tuple[list[sl.Frame], dict[str, int]]:
+    proc.stdin.write(struct.pack("<H", len(data)) + data)
+    proc.stdin.flush()
+    frames = []
+    while True:
+        line = proc.stdout.readline().decode()
+        assert line, f"fuzz driver died: {proc.stderr.read().decode()[-3000:]}"
+        kind, *f = line.split()
+        if kind == "E":
+            return frames, dict(zip(("ok", "oversize", "cobs", "length", "crc"), map(int, f),
+                                    strict=True))
+        version, type_, seq = map(int, f[:3])
+        frames.append(sl.Frame(type_, seq, bytes.fromhex(f[3] if len(f) > 3 else ""), version))
+
+
+@settings(max_examples=1500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(streams)
+def test_c_parser_under_asan_matches_python(fuzz_driver, data):
+    python = sl.FrameDecoder()
+    assert run_c_parser(fuzz_driver, data) == (python.feed(data), python.counts)
+
+
+@settings(max_examples=1000, deadline=None)
+@given(streams)
+def test_python_decoder_accepts_only_valid_frames_and_counts_the_rest(data):
+    decoder = sl.FrameDecoder()
+    frames = decoder.feed(data)
+    segments = [s for s in data.split(b"\0")[:-1] if s]  # complete, non-empty
+    for frame in frames:
+        assert sl.encode_frame(frame)[:-1] in segments  # only what was really sent, intact
+    c = decoder.counts
+    oversize_segments = sum(len(s) > sl.MAX_ENCODED for s in segments)
+    assert c["ok"] == len(frames)
+    assert c["ok"] + c["cobs"] + c["length"] + c["crc"] + oversize_segments == len(segments)
