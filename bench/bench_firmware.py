@@ -1,0 +1,80 @@
+"""Firmware benchmark on the emulated ATmega2560 (16 MHz): cycles per control step from simavr's
+cycle counter (the time pin D13 is high), and flash/RAM headroom of the ELF. Prints Markdown.
+
+    .venv/bin/python bench/bench_firmware.py [--seconds 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+FIRMWARE = Path(__file__).resolve().parents[1] / "firmware"
+sys.path.insert(0, str(FIRMWARE / "sim"))
+
+from emulated import F_CPU, EmulatedBoard, distance_to_mv  # noqa: E402
+
+from fapf_plugins.robots import serial_link as sl  # noqa: E402
+
+FLASH, SRAM = 248 * 1024, 8 * 1024  # Mega 2560 without the 8 KB bootloader section
+
+
+def build(out: Path) -> None:
+    for target in ("elf", "sim"):
+        subprocess.run(["make", "-C", str(FIRMWARE), target, f"BUILD={out}"], check=True,
+                       capture_output=True)
+
+
+def sizes(elf: Path) -> tuple[int, int]:
+    text = subprocess.run(["avr-size", "-A", str(elf)], capture_output=True, text=True,
+                          check=True).stdout
+    s = {f[0]: int(f[1]) for f in (ln.split() for ln in text.splitlines())
+         if len(f) == 3 and f[0].startswith(".")}
+    return s[".text"] + s[".data"], s[".data"] + s[".bss"]
+
+
+def control_steps(harness: Path, elf: Path, seconds: float) -> tuple[int, int, int]:
+    """Drive in host mode with moving wheels and obstacles in view; return (steps, last, worst)."""
+    with EmulatedBoard(harness, elf) as board:
+        board.run_ms(20)
+        for ch, d in enumerate((0.3, 0.5, 0.7, 0.2, 0.4)):
+            board.set_adc(ch, distance_to_mv(d))
+        board.send(sl.Msg.HELLO)
+        board.send(sl.Msg.START, sl.start(sl.Mode.HOST))
+        count0, _, _ = board.step_cycles()
+        for _ in range(int(seconds * 10)):
+            board.send(sl.Msg.WHEEL_COMMAND, sl.wheel_command(0.6, 0.4))
+            board.encoder_counts(15, 10)
+            board.run_ms(100)
+        count, last, worst = board.step_cycles()
+    return count - count0, last, worst
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=5.0, help="emulated seconds to run")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp)
+        build(out)
+        elf = out / "mega" / "fapf_mega.elf"
+        flash, ram = sizes(elf)
+        steps, last, worst = control_steps(out / "sim" / "harness", elf, args.seconds)
+    period = 50 * F_CPU // 1000
+    print("| firmware on the emulated ATmega2560 (16 MHz) | value |")
+    print("|---|---|")
+    print(f"| control steps measured | {steps} in {args.seconds:g} s emulated |")
+    print(f"| cycles per control step (last) | {last} |")
+    print(f"| cycles per control step (worst) | {worst} ({worst / F_CPU * 1e3:.2f} ms, "
+          f"{100 * worst / period:.1f} % of the 50 ms period) |")
+    print(f"| flash | {flash} B of {FLASH} B ({100 * flash / FLASH:.1f} %), "
+          f"headroom {FLASH - flash} B |")
+    print(f"| static RAM (.data + .bss) | {ram} B of {SRAM} B ({100 * ram / SRAM:.1f} %), "
+          f"headroom {SRAM - ram} B for stack and the on-board planner |")
+
+
+if __name__ == "__main__":
+    main()
