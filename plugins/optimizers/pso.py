@@ -96,7 +96,7 @@ class PSO(PopulationOptimizer):
                 f"neighbours per side, got {p.neighbours}; use topology='gbest' instead",
             )
         c1, c2 = (C_CONSTRICTION,) * 2 if p.mode == "constriction" else (p.c1, p.c2)
-        self._c1, self._c2 = c1, c2
+        self._c = np.array([c1, c2]).reshape(1, 2, 1, 1)
         shape = (self.n, self.dim)
         # Bounds as full (N, D) arrays: broadcasting a (D,) row costs as much as the op itself.
         self._lo, self._hi = (np.tile(b, (self.n, 1)) for b in (self.lower, self.upper))
@@ -105,8 +105,8 @@ class PSO(PopulationOptimizer):
         k = p.neighbours
         self._ring = (np.arange(self.n)[:, None] + np.arange(-k, k + 1)) % self.n
         self._rows = np.arange(self.n)
-        # Random numbers come in blocks of ~32k doubles: ~5 % faster, and the same stream (so the
-        # same trajectory) as drawing (2, N, D) every iteration.
+        # The uniforms r1, r2 come in blocks of ~32k, drawn as float32 (24-bit resolution, ample
+        # for random coefficients, and 40 % cheaper to draw) and scaled by c1, c2 once per block.
         self._block = max(1, 2**15 // (2 * self.n * self.dim))
         self._r = np.empty((0, 2, *shape))
         self._used = 0
@@ -138,25 +138,17 @@ class PSO(PopulationOptimizer):
             return self.x
         x, v, d1, d2 = self.x, self.v, self._d1, self._d2
         if self._used == len(self._r):
-            self._r, self._used = self.rng.random((self._block, 2, self.n, self.dim)), 0
-        r = self._r[self._used]
+            u = self.rng.random((self._block, 2, self.n, self.dim), dtype=np.float32)
+            self._r, self._used = np.multiply(u, self._c, dtype=float), 0
+        r = self._r[self._used]  # (2, N, D): c1 r1, c2 r2
         self._used += 1
         np.subtract(self.mem_x, x, out=d1)
         d1 *= r[0]
         np.subtract(self.neighbourhood_best(), x, out=d2)
         d2 *= r[1]
-        c1, c2 = self._c1, self._c2
-        if c1 == c2 != 0.0:  # v = c (w/c v + d1 + d2): one multiply fewer than scaling d1 and d2
-            d1 += d2
-            v *= self.inertia() / c1
-            v += d1
-            v *= c1
-        else:
-            d1 *= c1
-            d2 *= c2
-            v *= self.inertia()
-            v += d1
-            v += d2
+        v *= self.inertia()
+        v += d1
+        v += d2
         np.minimum(v, self._vmax, out=v)
         np.maximum(v, self._vmin, out=v)
         moved = x + v
