@@ -240,7 +240,9 @@ def test_repaired_points_may_be_told() -> None:
         (DE, {"f_min": 0.9, "f_max": 0.5}, "f_min"),
     ],
 )
-def test_bad_settings_are_refused_naming_the_field(cls: type, settings: dict, field: str) -> None:
+def test_bad_settings_are_refused_naming_the_field(
+    cls: type[Optimizer], settings: dict, field: str
+) -> None:
     with pytest.raises(ConfigError) as err:
         cls([0], [1], settings)
     assert err.value.field == field and err.value.source == cls.name

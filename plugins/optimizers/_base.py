@@ -14,6 +14,7 @@ not be modified by the caller, except that `tell` accepts a repaired copy of it.
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Callable, Sequence
 from typing import Any, ClassVar
 
@@ -44,6 +45,8 @@ class BudgetParams(Params):
 
 class PopulationOptimizer(Optimizer):
     """Ask/tell bookkeeping over a population whose size is the `size_field` parameter."""
+
+    params: BudgetParams  # the validated settings (narrowed from Params for type checkers)
 
     size_field: ClassVar[str]
 
@@ -79,9 +82,9 @@ class PopulationOptimizer(Optimizer):
         """A ConfigError naming this plugin and `field`, for checks across parameters."""
         return ConfigError(self.name, field, reason)
 
+    @abstractmethod
     def _propose(self) -> Array:
         """The next batch (N, D) inside the box; `mem_x` is None before the first tell."""
-        raise NotImplementedError
 
     def ask(self) -> Array:
         """Points to evaluate next, shape (N, D), always inside [lower, upper]."""
@@ -104,15 +107,16 @@ class PopulationOptimizer(Optimizer):
             if x.shape != pending.shape:
                 raise ValueError(f"{self.name}: x must have shape {pending.shape}, got {x.shape}")
         self._pending = None
-        if self.mem_x is None:
-            self.mem_x = np.array(x, dtype=float)
-            self.mem_f = np.where(np.isnan(f), np.inf, f)
+        mem_x, mem_f = self.mem_x, self.mem_f
+        if mem_x is None or mem_f is None:
+            self.mem_x = mem_x = np.array(x, dtype=float)
+            self.mem_f = mem_f = np.where(np.isnan(f), np.inf, f)
         else:
-            np.less(f, self.mem_f, out=self._better)  # NaN is never better
-            np.copyto(self.mem_x, x, where=self._better_rows)
-            np.copyto(self.mem_f, f, where=self._better)
-        self.best_i = i = int(self.mem_f.argmin())
-        best = float(self.mem_f[i])
+            np.less(f, mem_f, out=self._better)  # NaN is never better
+            np.copyto(mem_x, x, where=self._better_rows)
+            np.copyto(mem_f, f, where=self._better)
+        self.best_i = i = int(mem_f.argmin())
+        best = float(mem_f[i])
         self._stale = 0 if best < self.best_f - self.params.ftol else self._stale + 1
         self.best_f = best
         self.history.append((best, float(f.dot(self._ones)) / self.n))  # dot: 2x faster than sum

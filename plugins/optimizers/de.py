@@ -48,6 +48,8 @@ class DEParams(BudgetParams):
 class DE(PopulationOptimizer):
     """DE/best/1/bin or DE/rand/1/bin with dithered F and midpoint bound handling."""
 
+    params: DEParams  # the validated settings (narrowed from Params for type checkers)
+
     name = "de"
     summary = "Differential evolution (best1bin or rand1bin, dithered F), batch ask/tell"
     Params = DEParams

@@ -74,6 +74,8 @@ class PSOParams(BudgetParams):
 class PSO(PopulationOptimizer):
     """Global-best or ring particle swarm with inertia or constriction, clamped, bounded."""
 
+    params: PSOParams  # the validated settings (narrowed from Params for type checkers)
+
     name = "pso"
     summary = "Particle swarm (gbest or ring; inertia or constriction), batch ask/tell"
     Params = PSOParams
@@ -111,7 +113,7 @@ class PSO(PopulationOptimizer):
         self._r = np.empty((0, 2, *shape))
         self._used = 0
         self._d1, self._d2 = np.empty(shape), np.empty(shape)
-        self.x: Array | None = None  # (N, D) positions last asked
+        self.x: Array = np.empty(shape)  # (N, D) positions last asked
         self.v: Array = np.zeros(shape)  # (N, D) velocities
 
     def inertia(self) -> float:
@@ -133,16 +135,16 @@ class PSO(PopulationOptimizer):
         return self.mem_x[ring[self._rows, self.mem_f[ring].argmin(axis=1)]]
 
     def _propose(self) -> Array:
-        if self.mem_x is None:
+        x, v, d1, d2, mem_x = self.x, self.v, self._d1, self._d2, self.mem_x
+        if mem_x is None:
             self.x = self.lower + self.span * self.rng.random((self.n, self.dim))
             return self.x
-        x, v, d1, d2 = self.x, self.v, self._d1, self._d2
         if self._used == len(self._r):
             u = self.rng.random((self._block, 2, self.n, self.dim), dtype=np.float32)
             self._r, self._used = np.multiply(u, self._c, dtype=float), 0
         r = self._r[self._used]  # (2, N, D): c1 r1, c2 r2
         self._used += 1
-        np.subtract(self.mem_x, x, out=d1)
+        np.subtract(mem_x, x, out=d1)
         d1 *= r[0]
         np.subtract(self.neighbourhood_best(), x, out=d2)
         d2 *= r[1]
