@@ -16,7 +16,6 @@ FIRMWARE = Path(__file__).resolve().parents[1] / "firmware"
 sys.path.insert(0, str(FIRMWARE / "sim"))
 
 from emulated import F_CPU, EmulatedBoard, distance_to_mv  # noqa: E402
-
 from fapf_plugins.robots import serial_link as sl  # noqa: E402
 
 FLASH, SRAM = 248 * 1024, 8 * 1024  # Mega 2560 without the 8 KB bootloader section

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import serial
-
 from fapf_plugins.robots import serial_link as sl
 
 F_CPU = 16_000_000
@@ -21,7 +20,7 @@ CYCLES_PER_MS = F_CPU // 1000
 # simavr's UART moves a byte in 11 bit times at the firmware's 117647 baud (115200 with U2X):
 # about 1500 cycles, measured 1525 per byte in and 1496 out.
 CYCLES_PER_BYTE = 1525
-REACTION_CYCLES = 8000  # measured: the board acts on a frame within about 5600 cycles of its last byte
+REACTION_CYCLES = 8000  # measured: the board acts on a frame about 5600 cycles after its last byte
 MAX_CHUNK = 32  # host bytes per run: half the emulated UART's input FIFO
 
 # GP2Y0A21 curve of firmware/fapf/ir.c as (mV, mm); distance_to_mv inverts it for the ADC inputs.

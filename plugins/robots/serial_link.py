@@ -1,4 +1,4 @@
-"""Frame codec of the board's serial protocol, byte-identical to firmware/fapf (see firmware/PROTOCOL.md).
+"""Codec of the board's serial protocol, byte-identical to firmware/fapf (see firmware/PROTOCOL.md).
 
 A frame on the wire is COBS(header | payload | CRC-16) followed by a 0x00 delimiter.  The header is
 version u8, type u8, seq u16, payload length u8; every multi-byte field is little-endian, the CRC

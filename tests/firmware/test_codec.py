@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import math
 
+from fapf_plugins.robots import serial_link as sl
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from fapf_plugins.robots import serial_link as sl
 
 payloads = st.binary(max_size=sl.MAX_PAYLOAD)
 frames = st.builds(sl.Frame, st.integers(0, 255), st.integers(0, 0xFFFF), payloads,

@@ -5,10 +5,9 @@ from __future__ import annotations
 import math
 import random
 
+from emulated import distance_to_mv
 from fapf_plugins.robots import serial_link as sl
 from fapf_plugins.robots.serial_link import Flag, Mode, Msg, Nack
-
-from emulated import distance_to_mv
 
 
 def of_type(replies, cls):

@@ -7,10 +7,9 @@ import struct
 import subprocess
 
 import pytest
+from fapf_plugins.robots import serial_link as sl
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from fapf_plugins.robots import serial_link as sl
 
 valid = st.builds(sl.Frame, st.integers(0, 255), st.integers(0, 0xFFFF),
                   st.binary(max_size=sl.MAX_PAYLOAD), st.integers(0, 3)).map(sl.encode_frame)
@@ -35,8 +34,8 @@ def mutated(draw) -> bytes:
     return bytes(wire)
 
 
-streams = st.lists(st.one_of(valid, mutated(), st.binary(max_size=120),
-                             st.binary(min_size=73, max_size=300).map(lambda b: b.replace(b"\0", b"\1")),
+no_delimiter = st.binary(min_size=73, max_size=300).map(lambda b: b.replace(b"\0", b"\1"))
+streams = st.lists(st.one_of(valid, mutated(), st.binary(max_size=120), no_delimiter,
                              st.just(b"\0")), max_size=8).map(b"".join)
 
 
