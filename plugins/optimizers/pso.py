@@ -62,7 +62,13 @@ class PSOParams(BudgetParams):
         description="coefficients: Clerc's constriction (chi=0.729, c1=c2=1.49445), constant "
         "inertia w_start, or inertia falling linearly from w_start to w_end",
     )
-    w_start: float = param(0.9, lo=0.0, hi=1.5, description="inertia weight (at the start)")
+    w_start: float = param(
+        0.9,
+        lo=0.0,
+        hi=1.5,
+        description="inertia weight: the start of 'linear', or the constant one (for 'constant' "
+        "pick about 0.6-0.73 with c1=c2=1.49445: 0.9 keeps the swarm from converging)",
+    )
     w_end: float = param(0.4, lo=0.0, hi=1.5, description="inertia weight at the end ('linear')")
     c1: float = param(1.49445, lo=0.0, hi=4.0, description="cognitive (personal best) coefficient")
     c2: float = param(1.49445, lo=0.0, hi=4.0, description="social (neighbourhood) coefficient")
