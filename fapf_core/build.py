@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ConfigError, did_you_mean
-from .interfaces import BatchPlugin
 from .registry import get_registry
 
 ROLES = ("robot", "planner", "controller")
@@ -31,8 +30,11 @@ def parse_overrides(items: Sequence[str]) -> dict[str, dict[str, Any]]:
         if not sep or not dot or not name:
             raise ConfigError("--set", item, "expected ROLE.NAME=VALUE, e.g. planner.zeta=2")
         if role not in out:
-            raise ConfigError("--set", item, f"unknown role {role!r}{did_you_mean(role, ROLES)}; "
-                              f"roles: {', '.join(ROLES)}")
+            raise ConfigError(
+                "--set",
+                item,
+                f"unknown role {role!r}{did_you_mean(role, ROLES)}; roles: {', '.join(ROLES)}",
+            )
         out[role][name] = parse_value(value.strip())
     return out
 
@@ -59,8 +61,11 @@ def load_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
             raise ConfigError(str(path), role, "expected a table with 'name' and a 'params' table")
         unknown = set(table) - {"name", "params"}
         if unknown:
-            raise ConfigError(str(path), f"{role}.{sorted(unknown)[0]}",
-                              "unknown key; a role table holds 'name' and 'params'")
+            raise ConfigError(
+                str(path),
+                f"{role}.{sorted(unknown)[0]}",
+                "unknown key; a role table holds 'name' and 'params'",
+            )
         out[role] = {"name": table.get("name"), "params": dict(table.get("params", {}))}
     return out
 
@@ -71,7 +76,7 @@ def make(
     params: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
     *,
     seed: int | Sequence[int] = 0,
-) -> BatchPlugin:
+) -> Any:
     """Instantiate plugin `name` of `kind` with one or B parameter mappings."""
     cls = get_registry().get(kind, name)
-    return cls(params, seed=seed)  # type: ignore[call-arg]
+    return cls(params, seed=seed)

@@ -33,8 +33,10 @@ def cmd_plugins(args: argparse.Namespace) -> int:
         for s in describe(info.cls.Params):
             unit = f" {s.unit}" if s.unit else ""
             tune = " tunable" if s.tunable else ""
-            print(f"    {s.name:<18} = {s.default!r:<10} [{_fmt_bound(s.lo)}, "
-                  f"{_fmt_bound(s.hi)}]{unit}{tune}  {s.description}")
+            print(
+                f"    {s.name:<18} = {s.default!r:<10} [{_fmt_bound(s.lo)}, "
+                f"{_fmt_bound(s.hi)}]{unit}{tune}  {s.description}"
+            )
     return 0
 
 
@@ -73,11 +75,18 @@ def cmd_run(args: argparse.Namespace) -> int:
         for role, kind in (("robot", "robot"), ("planner", "planner"), ("controller", "controller"))
     }
     record = bool(args.plot or args.animate or args.trajectory)
-    result = run_episode(scenario, plugins["robot"], plugins["planner"], plugins["controller"],
-                         LoopSettings(dt=args.dt, record=record))
+    result = run_episode(
+        scenario,
+        plugins["robot"],
+        plugins["planner"],
+        plugins["controller"],
+        LoopSettings(dt=args.dt, record=record),
+    )
     frame = result.metrics_frame()
-    print(f"scenario {scenario.name}: robot {roles['robot']['name']}, planner "
-          f"{roles['planner']['name']}, controller {roles['controller']['name']}")
+    print(
+        f"scenario {scenario.name}: robot {roles['robot']['name']}, planner "
+        f"{roles['planner']['name']}, controller {roles['controller']['name']}"
+    )
     print(frame.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     if args.plot:
         from .plots import plot_episode
@@ -113,10 +122,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--planner", help="planner plugin name (default mapf)")
     p.add_argument("--controller", help="controller plugin name (default pid)")
     p.add_argument("--robot", help="robot plugin name (default sim)")
-    p.add_argument("--set", action="append", metavar="ROLE.NAME=VALUE",
-                   help="override a parameter, e.g. --set planner.zeta=2 (repeatable)")
-    p.add_argument("--params", action="append", metavar="FILE",
-                   help="parameter file as written by `fapf tune` (repeatable)")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="ROLE.NAME=VALUE",
+        help="override a parameter, e.g. --set planner.zeta=2 (repeatable)",
+    )
+    p.add_argument(
+        "--params",
+        action="append",
+        metavar="FILE",
+        help="parameter file as written by `fapf tune` (repeatable)",
+    )
     p.add_argument("--seed", type=int, default=0, help="episode seed (sensor noise)")
     p.add_argument("--batch", type=int, default=1, help="episodes with seeds seed, seed+1, ...")
     p.add_argument("--dt", type=float, default=0.05, help="control period, s")

@@ -34,7 +34,7 @@ class ConformanceError(FapfError, AssertionError):
     """A plugin breaks its interface; the message lists each problem."""
 
 
-def _declaration_problems(kind: str, cls: type) -> list[str]:
+def _declaration_problems(kind: str, cls: Any) -> list[str]:
     problems = []
     if not issubclass(cls, BASES[kind]):
         problems.append(f"not a subclass of {BASES[kind].__name__}")
@@ -56,10 +56,13 @@ def _declaration_problems(kind: str, cls: type) -> list[str]:
     return problems
 
 
-def _episode(roles: dict[str, type], batch: int, seed: list[int], scenario: Scenario) -> EpisodeResult:
+def _episode(
+    roles: dict[str, type], batch: int, seed: list[int], scenario: Scenario
+) -> EpisodeResult:
     built = {role: cls([{}] * batch, seed=seed) for role, cls in roles.items()}
-    return run_episode(scenario, built["robot"], built["planner"], built["controller"],
-                       LoopSettings(record=True))
+    return run_episode(
+        scenario, built["robot"], built["planner"], built["controller"], LoopSettings(record=True)
+    )
 
 
 def _same(a: EpisodeResult, b: EpisodeResult, index_a: int = 0, index_b: int = 0) -> bool:
@@ -71,7 +74,7 @@ def _same(a: EpisodeResult, b: EpisodeResult, index_a: int = 0, index_b: int = 0
     return all(np.array_equal(ta[k][:end, index_a], tb[k][:end, index_b]) for k in keys)
 
 
-def _behaviour_problems(kind: str, cls: type) -> list[str]:
+def _behaviour_problems(kind: str, cls: Any) -> list[str]:
     reg = get_registry()
     roles = {role: reg.get(role, name) for role, name in PARTNERS.items()}
     roles[kind] = cls
@@ -94,7 +97,7 @@ def _behaviour_problems(kind: str, cls: type) -> list[str]:
     return problems
 
 
-def check_plugin(kind: str, cls: type) -> None:
+def check_plugin(kind: str, cls: Any) -> None:
     """Raise ConformanceError unless `cls` is a well-formed, deterministic, batch-safe plugin."""
     problems = _declaration_problems(kind, cls)
     if not problems and kind in PARTNERS:

@@ -2,7 +2,8 @@
 
 One control period of an episode is::
 
-    obs = robot.sense();  ref = planner.plan(obs);  cmd = controller.control(ref, obs);  robot.act(cmd)
+    obs = robot.sense(); ref = planner.plan(obs)
+    cmd = controller.control(ref, obs); robot.act(cmd)
 
 Every array has a leading batch axis B: B episodes of one scenario, with B parameter sets, step
 together.  Angles are radians, counter-clockwise from +x, wrapped to (-pi, pi].

@@ -36,8 +36,9 @@ class MetricsAccumulator:
         self.sq_v += a * (ref.v - obs.velocity[:, 0]) ** 2
         self.sq_theta += a * wrap(ref.theta - obs.pose[:, 2]) ** 2
         self.steps += active
-        self.min_clearance = np.where(active, np.minimum(self.min_clearance, truth.clearance),
-                                      self.min_clearance)
+        self.min_clearance = np.where(
+            active, np.minimum(self.min_clearance, truth.clearance), self.min_clearance
+        )
         self.collisions += active & truth.collided & ~self.in_collision
         self.in_collision = truth.collided
         self.last = truth.pose.copy()

@@ -18,12 +18,15 @@ class Path:
 
     def position(self, t: float) -> Array:
         return np.array(
-            [np.interp(t, self.times, self.points[:, 0]), np.interp(t, self.times, self.points[:, 1])]
+            [
+                np.interp(t, self.times, self.points[:, 0]),
+                np.interp(t, self.times, self.points[:, 1]),
+            ]
         )
 
 
 def waypoint_path(points: Array, speed: float, mode: str, horizon: float) -> Path:
-    """Constant-speed motion along waypoints: 'once' stops at the end, 'loop' and 'bounce' repeat."""
+    """Constant-speed motion along waypoints: 'once' stops at the end; 'loop', 'bounce' repeat."""
     points = np.asarray(points, dtype=float)
     if mode == "bounce":
         points = np.vstack((points, points[-2::-1]))
@@ -34,13 +37,21 @@ def waypoint_path(points: Array, speed: float, mode: str, horizon: float) -> Pat
     if mode == "once" or times[-1] <= 0:
         return Path(times, points)
     repeats = int(np.ceil(horizon / times[-1])) + 1
-    all_times = np.concatenate([times[:-1] + k * times[-1] for k in range(repeats)] + [[repeats * times[-1]]])
+    all_times = np.concatenate(
+        [times[:-1] + k * times[-1] for k in range(repeats)] + [[repeats * times[-1]]]
+    )
     all_points = np.vstack([points[:-1]] * repeats + [points[-1:]])
     return Path(all_times, all_points)
 
 
 def random_walk_path(
-    start: Array, speed: float, turn_std: float, box: Array, seed: int, horizon: float, dt: float = 0.1
+    start: Array,
+    speed: float,
+    turn_std: float,
+    box: Array,
+    seed: int,
+    horizon: float,
+    dt: float = 0.1,
 ) -> Path:
     """A seeded random walk at constant speed whose heading diffuses and reflects off `box`."""
     rng = np.random.default_rng(seed)

@@ -28,7 +28,7 @@ def param(
     tunable: bool = False,
     description: str,
 ) -> Any:
-    """Declare one parameter: default, closed bounds [lo, hi], SI unit and whether PSO may tune it."""
+    """Declare one parameter: default, bounds [lo, hi], SI unit, and whether PSO may tune it."""
     if tunable and (lo is None or hi is None):
         raise ValueError(f"tunable parameter needs both bounds: {description}")
     return Field(
@@ -89,9 +89,7 @@ def _explain(model: type[Params], err: dict[str, Any], values: Mapping[str, Any]
     return f"parameter {name!r}: {err['msg']}"
 
 
-def build_params(
-    model: type[Params], values: Mapping[str, Any] | None, *, source: str
-) -> Params:
+def build_params(model: type[Params], values: Mapping[str, Any] | None, *, source: str) -> Params:
     """Validate `values` against `model`; refuse unknown or out-of-range ones naming `source`."""
     values = dict(values or {})
     try:
@@ -110,8 +108,9 @@ def tunable_specs(model: type[Params], names: Sequence[str] | None = None) -> li
     for name in names:
         if name not in specs:
             raise ConfigError(
-                model.__name__, name, f"not a tunable parameter{did_you_mean(name, specs)}; "
-                f"tunable: {', '.join(specs)}"
+                model.__name__,
+                name,
+                f"not a tunable parameter{did_you_mean(name, specs)}; tunable: {', '.join(specs)}",
             )
     return [specs[n] for n in names]
 

@@ -37,13 +37,19 @@ def draw_world(ax: Axes, world: World, t: float = 0.0) -> None:
     ax.set_ylabel("y (m)")
 
 
-def plot_episode(result: EpisodeResult, path: str | Path, episode: int = 0, title: str = "") -> None:
+def plot_episode(
+    result: EpisodeResult, path: str | Path, episode: int = 0, title: str = ""
+) -> None:
     """Write a PNG: map with true and odometry paths, velocity, azimuth and X/Y error series."""
     tr = result.trajectory
     end = int(result.end_step[episode])
     world = World.from_scenario(result.scenario)
     t = tr["t"][:end, episode]
-    pose, odom, goal = tr["pose"][:end, episode], tr["odom"][:end, episode], tr["goal"][:end, episode]
+    pose, odom, goal = (
+        tr["pose"][:end, episode],
+        tr["odom"][:end, episode],
+        tr["goal"][:end, episode],
+    )
     fig = plt.figure(figsize=(13, 7), constrained_layout=True)
     grid = fig.add_gridspec(4, 2, width_ratios=(1.25, 1))
     ax = fig.add_subplot(grid[:, 0])
@@ -68,7 +74,9 @@ def plot_episode(result: EpisodeResult, path: str | Path, episode: int = 0, titl
         axis = fig.add_subplot(grid[row, 1])
         if reference is not None:
             axis.plot(t, reference, color="tab:red", lw=1, label="reference")
-        axis.plot(t, actual, color="tab:blue", lw=1, label="measured" if reference is not None else None)
+        axis.plot(
+            t, actual, color="tab:blue", lw=1, label="measured" if reference is not None else None
+        )
         axis.set_ylabel(label)
         axis.grid(alpha=0.3)
         if reference is not None:
@@ -78,7 +86,9 @@ def plot_episode(result: EpisodeResult, path: str | Path, episode: int = 0, titl
     plt.close(fig)
 
 
-def animate_episode(result: EpisodeResult, path: str | Path, episode: int = 0, frames: int = 80) -> None:
+def animate_episode(
+    result: EpisodeResult, path: str | Path, episode: int = 0, frames: int = 80
+) -> None:
     """Write a GIF of the robot moving through the world (moving obstacles move too)."""
     tr = result.trajectory
     end = int(result.end_step[episode])

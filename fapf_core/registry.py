@@ -11,12 +11,13 @@ import warnings
 from dataclasses import dataclass
 from functools import cache
 from importlib.metadata import Distribution, EntryPoint, entry_points
+from typing import Any
 
 import pluggy
 
 from . import hookspecs
 from .errors import PluginWarning, unknown_name
-from .interfaces import Controller, Optimizer, Planner, Plugin, Robot
+from .interfaces import Controller, Optimizer, Planner, Robot
 
 BASES: dict[str, type] = {
     "planner": Planner,
@@ -32,7 +33,7 @@ class PluginInfo:
 
     kind: str
     name: str
-    cls: type
+    cls: Any  # a plugin class of `kind`
     distribution: str
     version: str
 
@@ -114,7 +115,9 @@ class Registry:
         name = getattr(cls, "name", "?")
         if problem is None and name in self.plugins[kind]:
             other = self.plugins[kind][name]
-            problem = f"{kind} name {name!r} is already taken by distribution {other.distribution!r}"
+            problem = (
+                f"{kind} name {name!r} is already taken by distribution {other.distribution!r}"
+            )
         if problem is not None:
             warnings.warn(
                 f"fapf {kind} from distribution {dist!r} skipped: {problem}",
@@ -124,7 +127,7 @@ class Registry:
             return
         self.plugins[kind][name] = PluginInfo(kind, name, cls, dist, version)
 
-    def get(self, kind: str, name: str) -> type:
+    def get(self, kind: str, name: str) -> Any:
         """The class of plugin `name` of `kind`, or an error listing the available ones."""
         try:
             return self.plugins[kind][name].cls
@@ -147,6 +150,6 @@ def get_registry() -> Registry:
     return reg
 
 
-def get_plugin(kind: str, name: str) -> type[Plugin]:
+def get_plugin(kind: str, name: str) -> Any:
     """Shortcut: the class of a registered plugin."""
     return get_registry().get(kind, name)

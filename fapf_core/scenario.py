@@ -97,7 +97,9 @@ class Scenario(Model):
     def _bounds_ordered(self) -> Scenario:
         x0, y0, x1, y1 = self.bounds
         if not (x0 < x1 and y0 < y1):
-            raise ValueError("bounds must be [xmin, ymin, xmax, ymax] with xmin < xmax, ymin < ymax")
+            raise ValueError(
+                "bounds must be [xmin, ymin, xmax, ymax] with xmin < xmax, ymin < ymax"
+            )
         return self
 
 
@@ -143,8 +145,10 @@ def scenario_path(ref: str) -> FilePath:
     names = builtin_scenarios()
     if ref not in names:
         raise ConfigError(
-            ref, "", f"no such scenario file or built-in name{did_you_mean(ref, names)}; "
-            f"built-in: {', '.join(names)}"
+            ref,
+            "",
+            f"no such scenario file or built-in name{did_you_mean(ref, names)}; "
+            f"built-in: {', '.join(names)}",
         )
     return FilePath(str(resources.files("fapf_core") / "scenarios" / f"{ref}.toml"))
 

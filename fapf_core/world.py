@@ -40,7 +40,8 @@ class World:
     @classmethod
     def from_scenario(cls, sc: Scenario) -> World:
         polygons = [np.asarray(p.vertices, float) for p in sc.polygons]
-        segments, groups = [], []
+        segments: list[list[float]] = []
+        groups: list[list[int]] = []
         for wall in sc.walls:
             rect = wall_polygon(wall)
             if rect is None:
@@ -60,7 +61,10 @@ class World:
         bounds = np.asarray(sc.bounds, float)
         horizon = sc.time_limit + 1.0
         movers = [
-            (m.radius, _path(m.motion, np.asarray(m.start or m.motion.waypoints[0]), bounds, horizon))
+            (
+                m.radius,
+                _path(m.motion, np.asarray(m.start or m.motion.waypoints[0]), bounds, horizon),
+            )
             for m in sc.moving
         ]
         goal = np.asarray(sc.goal.position, float)

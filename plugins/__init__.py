@@ -1,1 +1,1 @@
-"""fapf's built-in plugins, installed as `fapf_plugins` and registered through `fapf` entry points."""
+"""fapf's built-in plugins, installed as `fapf_plugins`, registered through `fapf` entry points."""

@@ -6,8 +6,18 @@ import pytest
 
 def test_run_prints_metrics_and_writes_plot_animation_and_table(cli, tmp_path):
     png, gif, table = tmp_path / "g.png", tmp_path / "g.gif", tmp_path / "g.parquet"
-    out = cli("run", "gnron", "--set", "planner.knowledge=map", "--plot", str(png),
-              "--animate", str(gif), "--trajectory", str(table))
+    out = cli(
+        "run",
+        "gnron",
+        "--set",
+        "planner.knowledge=map",
+        "--plot",
+        str(png),
+        "--animate",
+        str(gif),
+        "--trajectory",
+        str(table),
+    )
     assert out.returncode == 0, out.stderr
     assert "scenario gnron" in out.stdout and " goal " in out.stdout
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 30_000

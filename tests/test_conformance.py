@@ -1,13 +1,16 @@
 """Every registered plugin passes the public conformance check."""
 
 import pytest
+from fapf_plugins.planners.apf import ModifiedAPF
 
 from fapf_core.conformance import ConformanceError, check_plugin
 from fapf_core.registry import get_registry
-from fapf_plugins.planners.apf import ModifiedAPF
 
-PLUGINS = [(i.kind, i.name, i.cls) for i in get_registry().all()
-           if i.kind in ("planner", "controller", "robot", "optimizer")]
+PLUGINS = [
+    (i.kind, i.name, i.cls)
+    for i in get_registry().all()
+    if i.kind in ("planner", "controller", "robot", "optimizer")
+]
 
 
 @pytest.mark.parametrize(("kind", "name", "cls"), PLUGINS, ids=[f"{k}:{n}" for k, n, _ in PLUGINS])

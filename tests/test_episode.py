@@ -3,16 +3,24 @@
 import numpy as np
 import pandas as pd
 import pytest
+from fapf_testing import episode
 
-from conftest import episode
 from fapf_core.episode import REASONS
 from fapf_core.scenario import parse_scenario
 
 
 def field(time_limit=60.0, goal=(6.0, 0.0), **extra):
-    return parse_scenario({"name": "field", "bounds": [-2, -4, 10, 4], "time_limit": time_limit,
-                           "start": {"pose": [0, 0, 0]}, "goal": {"position": list(goal)}, **extra},
-                          "inline")
+    return parse_scenario(
+        {
+            "name": "field",
+            "bounds": [-2, -4, 10, 4],
+            "time_limit": time_limit,
+            "start": {"pose": [0, 0, 0]},
+            "goal": {"position": list(goal)},
+            **extra,
+        },
+        "inline",
+    )
 
 
 def test_open_field_reaches_goal_on_a_straight_line():
@@ -30,8 +38,11 @@ def test_open_field_reaches_goal_on_a_straight_line():
     [
         (field(time_limit=3.0), {}, "timeout"),
         (field(goal=(14.0, 0.0)), {}, "out_of_bounds"),
-        (field(walls=[{"start": [3, -3], "end": [3, 3], "thickness": 0.2}]),
-         {"eta": 0.01, "d0": 0.1}, "collision"),
+        (
+            field(walls=[{"start": [3, -3], "end": [3, 3], "thickness": 0.2}]),
+            {"eta": 0.01, "d0": 0.1},
+            "collision",
+        ),
         ("fig13a", {}, "stall"),
     ],
 )
@@ -48,8 +59,21 @@ def test_trajectory_table_is_tidy_and_ends_with_each_episode():
     assert isinstance(traj, pd.DataFrame)
     counts = traj.groupby("episode").size().to_numpy()
     assert np.array_equal(counts, result.end_step)
-    for column in ("t", "x", "y", "theta", "x_odom", "v_ref", "theta_ref", "u_right", "u_left",
-                   "ir_0", "ir_4", "goal_x", "clearance"):
+    for column in (
+        "t",
+        "x",
+        "y",
+        "theta",
+        "x_odom",
+        "v_ref",
+        "theta_ref",
+        "u_right",
+        "u_left",
+        "ir_0",
+        "ir_4",
+        "goal_x",
+        "clearance",
+    ):
         assert column in traj.columns
     assert result.end_step[0] != result.end_step[1]  # different gains, different episodes
     metrics = result.metrics_frame()

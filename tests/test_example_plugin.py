@@ -4,8 +4,7 @@ import subprocess
 import sys
 
 import pytest
-
-from conftest import ROOT, run_cli
+from fapf_testing import ROOT, run_cli
 
 PACKAGE = ROOT / "examples" / "fapf-vortex"
 
@@ -13,8 +12,11 @@ PACKAGE = ROOT / "examples" / "fapf-vortex"
 @pytest.fixture(scope="module")
 def installed():
     pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "-q"]
-    subprocess.run([*pip, "install", "--no-deps", "--no-build-isolation", str(PACKAGE)],
-                   check=True, timeout=300)
+    subprocess.run(
+        [*pip, "install", "--no-deps", "--no-build-isolation", str(PACKAGE)],
+        check=True,
+        timeout=300,
+    )
     yield
     subprocess.run([*pip, "uninstall", "-y", "fapf-vortex"], check=True, timeout=300)
 
@@ -34,9 +36,15 @@ def test_an_episode_runs_with_the_installed_plugin_and_it_conforms(installed, tm
     assert "goal" in out.stdout  # circulation escapes the saddle the APFs stall on
     assert (tmp_path / "v.png").stat().st_size > 20_000
     check = subprocess.run(
-        [sys.executable, "-c",
-         "from fapf_core.registry import get_plugin\n"
-         "from fapf_core.conformance import check_plugin\n"
-         "check_plugin('planner', get_plugin('planner', 'vortex'))\nprint('conforms')"],
-        capture_output=True, text=True, timeout=300)
+        [
+            sys.executable,
+            "-c",
+            "from fapf_core.registry import get_plugin\n"
+            "from fapf_core.conformance import check_plugin\n"
+            "check_plugin('planner', get_plugin('planner', 'vortex'))\nprint('conforms')",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert check.returncode == 0 and "conforms" in check.stdout, check.stderr

@@ -21,13 +21,16 @@ def test_ray_hits_circle_segment_and_misses():
 
 def test_ray_through_a_shared_polygon_corner_still_hits():
     square = np.array([[1.0, -1.0, 1.0, 1.0], [1.0, 1.0, 3.0, 1.0]])
-    ranges = geometry.raycast(np.array([[0.0, 0.0]]), np.array([[np.pi / 4]]), np.zeros((0, 3)), square)
+    ranges = geometry.raycast(
+        np.array([[0.0, 0.0]]), np.array([[np.pi / 4]]), np.zeros((0, 3)), square
+    )
     assert ranges[0, 0] == pytest.approx(np.sqrt(2))
 
 
 def test_ray_starting_inside_a_circle_reads_zero():
-    ranges = geometry.raycast(np.array([[5.0, 0.0]]), np.array([[0.3]]), np.array([[5.0, 0.0, 1.0]]),
-                              np.zeros((0, 4)))
+    ranges = geometry.raycast(
+        np.array([[5.0, 0.0]]), np.array([[0.3]]), np.array([[5.0, 0.0, 1.0]]), np.zeros((0, 4))
+    )
     assert ranges[0, 0] == 0.0
 
 
@@ -44,12 +47,17 @@ def test_batched_raycast_equals_one_at_a_time():
 
 
 def test_world_clearance_and_nearest_point_per_obstacle():
-    sc = parse_scenario({
-        "name": "g", "bounds": [-10, -10, 10, 10], "start": {"pose": [0, 0, 0]},
-        "goal": {"position": [5, 5]},
-        "circles": [{"center": [3, 0], "radius": 1}],
-        "polygons": [{"vertices": [[-1, 2], [1, 2], [1, 4], [-1, 4]]}],
-    }, "inline")
+    sc = parse_scenario(
+        {
+            "name": "g",
+            "bounds": [-10, -10, 10, 10],
+            "start": {"pose": [0, 0, 0]},
+            "goal": {"position": [5, 5]},
+            "circles": [{"center": [3, 0], "radius": 1}],
+            "polygons": [{"vertices": [[-1, 2], [1, 2], [1, 4], [-1, 4]]}],
+        },
+        "inline",
+    )
     world = World.from_scenario(sc)
     points = np.array([[0.0, 0.0], [0.0, 3.0]])
     clear = world.clearance(points, 0.0)

@@ -5,8 +5,7 @@ Each case runs one noise-free episode and five with 2 cm IR noise, batched.
 
 import numpy as np
 import pytest
-
-from conftest import episode
+from fapf_testing import episode
 
 NOISE = [{}] + [{"ir_noise_std": 0.02}] * 5
 SEEDS = list(range(6))
@@ -22,10 +21,24 @@ def test_classical_apf_pid_stalls_without_collision(scenario):
 
 def test_modified_apf_reaches_the_goal_in_gnron_where_classical_cannot():
     """The goal factor d_g^n makes the goal the global minimum (map knowledge of the obstacle)."""
-    modified = episode("gnron", "mapf", batch=6, seed=SEEDS, robot_params=NOISE,
-                       planner_params={"knowledge": "map"}, record=False)
-    classical = episode("gnron", "apf", batch=6, seed=SEEDS, robot_params=NOISE,
-                        planner_params={"knowledge": "map"}, record=False)
+    modified = episode(
+        "gnron",
+        "mapf",
+        batch=6,
+        seed=SEEDS,
+        robot_params=NOISE,
+        planner_params={"knowledge": "map"},
+        record=False,
+    )
+    classical = episode(
+        "gnron",
+        "apf",
+        batch=6,
+        seed=SEEDS,
+        robot_params=NOISE,
+        planner_params={"knowledge": "map"},
+        record=False,
+    )
     assert modified.metrics["success"].all() and not modified.metrics["collisions"].any()
     assert not classical.metrics["success"].any()
 

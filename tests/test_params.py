@@ -20,8 +20,12 @@ def test_unknown_parameter_suggests_the_close_name():
 
 
 def test_every_parameter_declares_description_and_tunables_have_bounds():
-    for kind, name in [("planner", "apf"), ("planner", "mapf"), ("controller", "pid"),
-                       ("robot", "sim")]:
+    for kind, name in [
+        ("planner", "apf"),
+        ("planner", "mapf"),
+        ("controller", "pid"),
+        ("robot", "sim"),
+    ]:
         for spec in describe(get_plugin(kind, name).Params):
             assert spec.description, (name, spec.name)
             if spec.tunable:

@@ -11,8 +11,12 @@ from fapf_core.registry import Registry, get_registry
 
 def test_builtins_come_from_the_fapf_distribution_entry_points():
     reg = get_registry()
-    for kind, name in [("planner", "apf"), ("planner", "mapf"), ("controller", "pid"),
-                       ("robot", "sim")]:
+    for kind, name in [
+        ("planner", "apf"),
+        ("planner", "mapf"),
+        ("controller", "pid"),
+        ("robot", "sim"),
+    ]:
         info = reg.plugins[kind][name]
         assert info.distribution == "fapf"
         assert info.version
@@ -34,13 +38,22 @@ def _fake_distribution(root, dist, module, source):
 
 def test_broken_plugins_warn_with_their_distribution_and_others_still_load(tmp_path, monkeypatch):
     _fake_distribution(tmp_path, "broken-import", "broken_import_mod", "import not_a_module\n")
-    _fake_distribution(tmp_path, "bad-result", "bad_result_mod", """
+    _fake_distribution(
+        tmp_path,
+        "bad-result",
+        "bad_result_mod",
+        """
         from fapf_core.hookspecs import hookimpl
         @hookimpl
         def fapf_planners():
             return [42]
-    """)
-    _fake_distribution(tmp_path, "dupe-name", "dupe_name_mod", """
+    """,
+    )
+    _fake_distribution(
+        tmp_path,
+        "dupe-name",
+        "dupe_name_mod",
+        """
         from fapf_core.hookspecs import hookimpl
         from fapf_plugins.planners.apf import ModifiedAPF
         class Copy(ModifiedAPF):
@@ -48,13 +61,19 @@ def test_broken_plugins_warn_with_their_distribution_and_others_still_load(tmp_p
         @hookimpl
         def fapf_planners():
             return [Copy]
-    """)
-    _fake_distribution(tmp_path, "raises-in-hook", "raises_mod", """
+    """,
+    )
+    _fake_distribution(
+        tmp_path,
+        "raises-in-hook",
+        "raises_mod",
+        """
         from fapf_core.hookspecs import hookimpl
         @hookimpl
         def fapf_controllers():
             raise RuntimeError("boom")
-    """)
+    """,
+    )
     monkeypatch.syspath_prepend(str(tmp_path))
     reg = Registry()
     with warnings.catch_warnings(record=True) as caught:

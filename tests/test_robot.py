@@ -2,18 +2,25 @@
 
 import numpy as np
 import pytest
+from fapf_plugins.robots.sim import SimRobot
 
 from fapf_core.interfaces import Command
 from fapf_core.scenario import parse_scenario
-from fapf_plugins.robots.sim import SimRobot
 
 DT = 0.05
 
 
 def open_field(**extra):
-    return parse_scenario({"name": "open", "bounds": [-50, -50, 50, 50],
-                           "start": {"pose": [0, 0, 0]}, "goal": {"position": [40, 0]}, **extra},
-                          "inline")
+    return parse_scenario(
+        {
+            "name": "open",
+            "bounds": [-50, -50, 50, 50],
+            "start": {"pose": [0, 0, 0]},
+            "goal": {"position": [40, 0]},
+            **extra,
+        },
+        "inline",
+    )
 
 
 def drive(robot, values, kind, seconds, scenario=None):
@@ -25,7 +32,9 @@ def drive(robot, values, kind, seconds, scenario=None):
 
 def test_kinematic_straight_and_constant_turn_match_the_unicycle():
     r, b = 0.3, 0.25
-    robot = drive(SimRobot([{"model": "kinematic"}] * 2), [[1.0, 1.0], [1.2, 0.6]], "wheel_speed", 10)
+    robot = drive(
+        SimRobot([{"model": "kinematic"}] * 2), [[1.0, 1.0], [1.2, 0.6]], "wheel_speed", 10
+    )
     assert robot.pose[0] == pytest.approx([r * 10.0, 0.0, 0.0], abs=1e-9)
     v, w = r * 0.9, r * 0.6 / (2 * b)
     t = 10.0
@@ -66,15 +75,23 @@ def test_torque_is_saturated_and_payload_accelerates_slower():
 
 def test_encoders_count_1000_pulses_per_3_revolutions():
     # kinematic wheels at 2*pi rad/s for 3 s: exactly 3 revolutions of each wheel
-    robot = drive(SimRobot([{"model": "kinematic", "v_max": 5.0}]), [[2 * np.pi, 2 * np.pi]],
-                  "wheel_speed", 3.0 + 1e-9)
+    robot = drive(
+        SimRobot([{"model": "kinematic", "v_max": 5.0}]),
+        [[2 * np.pi, 2 * np.pi]],
+        "wheel_speed",
+        3.0 + 1e-9,
+    )
     assert robot.counts[0] == pytest.approx([1000, 1000], abs=1)
 
 
 def test_odometry_without_noise_stays_close_and_a_radius_error_shows():
     values = [[1.1, 0.9]] * 2
-    robot = drive(SimRobot([{"model": "kinematic"}, {"model": "kinematic", "odometry_scale": 1.03}]),
-                  values, "wheel_speed", 30.0)
+    robot = drive(
+        SimRobot([{"model": "kinematic"}, {"model": "kinematic", "odometry_scale": 1.03}]),
+        values,
+        "wheel_speed",
+        30.0,
+    )
     error = np.linalg.norm(robot.odom[:, :2] - robot.pose[:, :2], axis=1)
     assert error[0] < 0.03  # quantisation of 333 counts/rev only
     assert error[1] > 5 * error[0]
@@ -83,10 +100,16 @@ def test_odometry_without_noise_stays_close_and_a_radius_error_shows():
 
 
 def test_ir_sensors_see_front_right_left_and_noise_is_seeded():
-    sc = open_field(circles=[{"center": [3, 0], "radius": 0.5}, {"center": [0, -2], "radius": 0.5},
-                             {"center": [0, 1.5], "radius": 0.5}])
-    robot = SimRobot([{"ir_range": 3.0}, {"ir_noise_std": 0.05}, {"ir_noise_std": 0.05}],
-                     seed=[0, 7, 7])
+    sc = open_field(
+        circles=[
+            {"center": [3, 0], "radius": 0.5},
+            {"center": [0, -2], "radius": 0.5},
+            {"center": [0, 1.5], "radius": 0.5},
+        ]
+    )
+    robot = SimRobot(
+        [{"ir_range": 3.0}, {"ir_noise_std": 0.05}, {"ir_noise_std": 0.05}], seed=[0, 7, 7]
+    )
     robot.reset(sc, DT)
     obs = robot.sense()
     assert obs.front[0] == pytest.approx(3 - 0.5 - 0.3)

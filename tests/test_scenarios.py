@@ -19,7 +19,7 @@ position = [9, 9]
 
 
 def test_the_paper_scenarios_ship_and_say_where_their_layout_comes_from():
-    assert PAPER <= set(builtin_scenarios())
+    assert set(builtin_scenarios()) >= PAPER
     for name in PAPER:
         sc = load_scenario(name)
         assert sc.provenance, name
@@ -30,12 +30,23 @@ def test_the_paper_scenarios_ship_and_say_where_their_layout_comes_from():
     ("text", "key", "reason"),
     [
         (GOOD.replace("[goal]\nposition = [9, 9]", ""), "goal", "missing"),
-        (GOOD + "[[circles]]\ncentre = [1, 2]\nradius = 1\n", "circles[0].centre", "did you mean 'center'"),
-        (GOOD + "[[circles]]\ncenter = [1, 2]\nradius = -1\n", "circles[0].radius", "greater than 0"),
+        (
+            GOOD + "[[circles]]\ncentre = [1, 2]\nradius = 1\n",
+            "circles[0].centre",
+            "did you mean 'center'",
+        ),
+        (
+            GOOD + "[[circles]]\ncenter = [1, 2]\nradius = -1\n",
+            "circles[0].radius",
+            "greater than 0",
+        ),
         (GOOD.replace("[0, 0, 10, 10]", "[10, 0, 0, 10]"), "", "xmin < xmax"),
-        (GOOD + "[[moving]]\nradius = 1\n[moving.motion]\nkind = \"waypoints\"\nspeed = 1\n",
-         "moving[0].motion", "at least 2 waypoints"),
-        ("time_limit = \"long\"\n" + GOOD, "time_limit", "valid number"),
+        (
+            GOOD + '[[moving]]\nradius = 1\n[moving.motion]\nkind = "waypoints"\nspeed = 1\n',
+            "moving[0].motion",
+            "at least 2 waypoints",
+        ),
+        ('time_limit = "long"\n' + GOOD, "time_limit", "valid number"),
         (GOOD + "time_limit = 5\n", "goal.time_limit", "did you mean 'time_limit'"),
         ("name = ", "", "not valid TOML"),
     ],

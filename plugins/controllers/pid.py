@@ -1,8 +1,8 @@
 """Two PID motion controllers, velocity and azimuth, mixed into right/left wheel commands.
 
 u_v = PID(v_ref - v), u_theta = PID(wrap(theta_ref - theta)); u_r = u_v + u_theta,
-u_l = u_v - u_theta, saturated at the robot's torque limit with the forward (braking) part first.  Anti-windup: the integrators
-stop while the wheel they feed is saturated in the direction the error pushes.
+u_l = u_v - u_theta, saturated at the robot's torque limit with the forward (braking) part
+first.  Anti-windup: an integrator stops while the output is saturated in its direction.
 """
 
 from __future__ import annotations
@@ -17,20 +17,52 @@ from fapf_core.params import Params, param
 
 
 class PIDParams(Params):
-    kp_velocity: float = param(6.0, lo=0.0, hi=50.0, unit="N m s/m", tunable=True,
-                               description="velocity PID proportional gain")
-    ki_velocity: float = param(0.5, lo=0.0, hi=20.0, unit="N m/m", tunable=True,
-                               description="velocity PID integral gain")
-    kd_velocity: float = param(0.2, lo=0.0, hi=10.0, unit="N m s^2/m", tunable=True,
-                               description="velocity PID derivative gain")
-    kp_azimuth: float = param(2.0, lo=0.0, hi=50.0, unit="N m/rad", tunable=True,
-                              description="azimuth PID proportional gain")
-    ki_azimuth: float = param(0.1, lo=0.0, hi=20.0, unit="N m/(rad s)", tunable=True,
-                              description="azimuth PID integral gain")
-    kd_azimuth: float = param(3.0, lo=0.0, hi=10.0, unit="N m s/rad", tunable=True,
-                              description="azimuth PID derivative gain")
-    integral_limit: float = param(2.0, lo=0.0, hi=100.0, unit="error s",
-                                  description="bound on each integrator state")
+    kp_velocity: float = param(
+        6.0,
+        lo=0.0,
+        hi=50.0,
+        unit="N m s/m",
+        tunable=True,
+        description="velocity PID proportional gain",
+    )
+    ki_velocity: float = param(
+        0.5, lo=0.0, hi=20.0, unit="N m/m", tunable=True, description="velocity PID integral gain"
+    )
+    kd_velocity: float = param(
+        0.2,
+        lo=0.0,
+        hi=10.0,
+        unit="N m s^2/m",
+        tunable=True,
+        description="velocity PID derivative gain",
+    )
+    kp_azimuth: float = param(
+        2.0,
+        lo=0.0,
+        hi=50.0,
+        unit="N m/rad",
+        tunable=True,
+        description="azimuth PID proportional gain",
+    )
+    ki_azimuth: float = param(
+        0.1,
+        lo=0.0,
+        hi=20.0,
+        unit="N m/(rad s)",
+        tunable=True,
+        description="azimuth PID integral gain",
+    )
+    kd_azimuth: float = param(
+        3.0,
+        lo=0.0,
+        hi=10.0,
+        unit="N m s/rad",
+        tunable=True,
+        description="azimuth PID derivative gain",
+    )
+    integral_limit: float = param(
+        2.0, lo=0.0, hi=100.0, unit="error s", description="bound on each integrator state"
+    )
     output: Literal["torque", "wheel_speed"] = param(
         "torque", description="command kind: wheel torques (dynamic model) or wheel speeds"
     )

@@ -20,23 +20,33 @@ MIN_DISTANCE = 0.02  # m; repulsion is evaluated no closer than this
 
 
 class APFParams(Params):
-    zeta: float = param(2.0, lo=0.05, hi=10.0, unit="1/s^2", tunable=True,
-                        description="attractive gain zeta")
-    eta: float = param(0.3, lo=0.01, hi=10.0, unit="m^3/s^2", tunable=True,
-                       description="repulsive gain eta")
+    zeta: float = param(
+        2.0, lo=0.05, hi=10.0, unit="1/s^2", tunable=True, description="attractive gain zeta"
+    )
+    eta: float = param(
+        0.3, lo=0.01, hi=10.0, unit="m^3/s^2", tunable=True, description="repulsive gain eta"
+    )
     d0: float = param(1.5, lo=0.1, hi=5.0, unit="m", description="obstacle influence distance")
-    speed_gain: float = param(1.0, lo=0.01, hi=10.0, unit="s",
-                              description="k_v: reference speed per unit of net force")
+    speed_gain: float = param(
+        1.0, lo=0.01, hi=10.0, unit="s", description="k_v: reference speed per unit of net force"
+    )
     knowledge: Literal["sensors", "map"] = param(
-        "sensors", description="obstacles from the IR readings, or from the scenario map")
+        "sensors", description="obstacles from the IR readings, or from the scenario map"
+    )
     aggregate: Literal["sum", "nearest"] = param(
-        "sum", description="repulsion summed over sensed points, or from the nearest only")
+        "sum", description="repulsion summed over sensed points, or from the nearest only"
+    )
 
 
 class ModifiedAPFParams(APFParams):
     n: float = param(2.0, lo=0.5, hi=4.0, description="goal-distance exponent of the repulsion")
-    d_star: float = param(2.0, lo=0.1, hi=20.0, unit="m",
-                          description="d*_goal: quadratic attraction inside, conic outside")
+    d_star: float = param(
+        2.0,
+        lo=0.1,
+        hi=20.0,
+        unit="m",
+        description="d*_goal: quadratic attraction inside, conic outside",
+    )
 
 
 class PotentialField(Planner):
@@ -60,9 +70,11 @@ class PotentialField(Planner):
         d = np.maximum(d_obs, MIN_DISTANCE)
         f_away, f_goal = self.repulsion(d, d0, d_goal[:, None])
         f_away, f_goal = np.where(keep, f_away, 0.0), np.where(keep, f_goal, 0.0)
-        force = (self.attraction(d_goal)[:, None] * n_goal
-                 + np.einsum("bk,bkd->bd", f_away, n_away)
-                 + f_goal.sum(axis=1)[:, None] * n_goal)
+        force = (
+            self.attraction(d_goal)[:, None] * n_goal
+            + np.einsum("bk,bkd->bd", f_away, n_away)
+            + f_goal.sum(axis=1)[:, None] * n_goal
+        )
         theta = np.arctan2(force[:, 1], force[:, 0])
         magnitude = np.hypot(force[:, 0], force[:, 1])
         speed = np.minimum(self.ctx.spec.v_max, self.p.speed_gain * magnitude)
@@ -105,7 +117,7 @@ class ClassicalAPF(PotentialField):
 
 
 class ModifiedAPF(PotentialField):
-    """Ge-Cui repulsion scaled by d_goal^n (goal is the global minimum), conic/quadratic attraction."""
+    """Ge-Cui repulsion scaled by d_goal^n (the goal is the global minimum), conic attraction."""
 
     name = "mapf"
     summary = "Modified APF: Ge-Cui goal-distance repulsion, thresholded conic/quadratic attraction"

@@ -1,9 +1,9 @@
 """Simulated differential-drive robot: dynamic or kinematic model, IR sensors, encoders, odometry.
 
-Dynamic model (paper-notes 5.2): x = [v, omega, theta], u = [u_r, u_l] wheel torques, y = [v, theta],
-discretised exactly (zero-order hold, matrix exponential); the position follows the exact arc
-of the step's mean speed.  Kinematic model: commands are wheel speeds.  Planners and controllers
-see only the encoder odometry; the true pose is kept for metrics.
+Dynamic model (paper-notes 5.2): x = [v, omega, theta], u = [u_r, u_l] wheel torques,
+y = [v, theta], discretised exactly (zero-order hold, matrix exponential); the position follows
+the exact arc of the step's mean speed.  Kinematic model: commands are wheel speeds.  Planners
+and controllers see only the encoder odometry; the true pose is kept for metrics.
 """
 
 from __future__ import annotations
@@ -22,10 +22,24 @@ from fapf_core.world import World
 
 #: The two parameter sets of paper-notes 5.3; both are assumptions, not the paper's Table 1.
 PRESETS: dict[str, dict[str, float]] = {
-    "deng": dict(mass=10.0, inertia=1.0, wheel_radius=0.3, half_track=0.25, tau_max=1.87,
-                 v_max=0.5, footprint_radius=0.3),
-    "rover5": dict(mass=1.8, inertia=0.015, wheel_radius=0.03, half_track=0.095, tau_max=0.98,
-                   v_max=0.28, footprint_radius=0.16),
+    "deng": dict(
+        mass=10.0,
+        inertia=1.0,
+        wheel_radius=0.3,
+        half_track=0.25,
+        tau_max=1.87,
+        v_max=0.5,
+        footprint_radius=0.3,
+    ),
+    "rover5": dict(
+        mass=1.8,
+        inertia=0.015,
+        wheel_radius=0.03,
+        half_track=0.095,
+        tau_max=0.98,
+        v_max=0.28,
+        footprint_radius=0.16,
+    ),
 }
 IR_ANGLES = (0.0, -np.pi / 4, -np.pi / 2, np.pi / 4, np.pi / 2)  # S1 front, S2/S3 right, S4/S5 left
 
@@ -100,8 +114,14 @@ class SimRobot(Robot):
         self.odom = self.pose.copy()
         self.measured = np.zeros((n, 2))
         self.applied = np.zeros((n, 2))
-        self.spec = RobotSpec(p.tau_max, p.v_max, p.wheel_radius, p.half_track,
-                              p.footprint_radius, "torque" if self.model == "dynamic" else "wheel_speed")
+        self.spec = RobotSpec(
+            p.tau_max,
+            p.v_max,
+            p.wheel_radius,
+            p.half_track,
+            p.footprint_radius,
+            "torque" if self.model == "dynamic" else "wheel_speed",
+        )
         return Context(world=self.world, spec=self.spec, dt=dt, batch=n)
 
     def sense(self) -> Observation:
@@ -110,16 +130,25 @@ class SimRobot(Robot):
         ranges = self.world.raycast(self.pose[:, :2], angles, self.t) - p.footprint_radius[:, None]
         if np.any(p.ir_noise_std > 0):
             ranges = ranges + p.ir_noise_std[:, None] * noise.gaussian(
-                self.seeds, self.step, angles.shape[1])
+                self.seeds, self.step, angles.shape[1]
+            )
         ranges = np.clip(ranges, p.ir_min[:, None], p.ir_range[:, None])
         goal = np.broadcast_to(self.world.goal_at(self.t), (self.batch, 2))
-        return Observation(np.full(self.batch, self.t), self.odom.copy(), self.measured.copy(),
-                           ranges, np.broadcast_to(p.ir_angles, ranges.shape), p.ir_range, goal)
+        return Observation(
+            np.full(self.batch, self.t),
+            self.odom.copy(),
+            self.measured.copy(),
+            ranges,
+            np.broadcast_to(p.ir_angles, ranges.shape),
+            p.ir_range,
+            goal,
+        )
 
     def act(self, command: Command) -> None:
         if command.kind != self.spec.accepts:
-            raise ValueError(f"sim ({self.model} model) needs {self.spec.accepts} commands, "
-                             f"got {command.kind}")
+            raise ValueError(
+                f"sim ({self.model} model) needs {self.spec.accepts} commands, got {command.kind}"
+            )
         p = self.p
         if self.model == "dynamic":
             u = np.clip(command.values, -p.tau_max[:, None], p.tau_max[:, None])
@@ -151,8 +180,10 @@ class SimRobot(Robot):
         """Encoder counts from the wheel rotation, then the odometry equations (notes 9.3)."""
         p = self.p
         along = v_mean * self.dt
-        self.wheel_angle += np.stack((along + p.half_track * turn, along - p.half_track * turn),
-                                     axis=1) / p.wheel_radius[:, None]
+        self.wheel_angle += (
+            np.stack((along + p.half_track * turn, along - p.half_track * turn), axis=1)
+            / p.wheel_radius[:, None]
+        )
         counts = np.floor(self.wheel_angle * (p.encoder_cpr / (2 * np.pi))[:, None])
         dn, self.counts = counts - self.counts, counts
         metres = dn * (2 * np.pi * p.wheel_radius * p.odometry_scale / p.encoder_cpr)[:, None]

@@ -9,10 +9,12 @@ from fapf_core.hookspecs import hookimpl
 
 
 class VortexParams(Params):
-    zeta: float = param(2.0, lo=0.05, hi=10.0, unit="1/s^2", tunable=True,
-                        description="attractive gain")
-    eta: float = param(0.3, lo=0.01, hi=10.0, unit="m^3/s^2", tunable=True,
-                       description="repulsive gain")
+    zeta: float = param(
+        2.0, lo=0.05, hi=10.0, unit="1/s^2", tunable=True, description="attractive gain"
+    )
+    eta: float = param(
+        0.3, lo=0.01, hi=10.0, unit="m^3/s^2", tunable=True, description="repulsive gain"
+    )
     d0: float = param(1.5, lo=0.1, hi=5.0, unit="m", description="obstacle influence distance")
     d_star: float = param(2.0, lo=0.1, hi=20.0, unit="m", description="conic attraction beyond")
 
@@ -21,7 +23,9 @@ class VortexField(Planner):
     """Conic attraction plus Khatib repulsion turned 45 degrees towards the goal's side."""
 
     name = "vortex"
-    summary = "Vortex APF: repulsion turned towards the goal side so the robot circulates round obstacles"
+    summary = (
+        "Vortex APF: repulsion turned towards the goal side so the robot circulates round obstacles"
+    )
     Params = VortexParams
 
     def reset(self, ctx: Context) -> None:
