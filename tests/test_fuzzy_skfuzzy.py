@@ -8,11 +8,14 @@ graph building costs ~0.1-0.2 s here, so the inputs go in as one array (~2 ms pe
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import skfuzzy as fuzz
 from skfuzzy import control as ctrl
 
 from fapf_core.fuzzy.pd import LABELS, centres_from_ratios, mac_vicar_whelan, pd_flc
 
+# skfuzzy 0.5 calls np.maximum with three positional arguments (deprecated in numpy 2)
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning:skfuzzy")
 RESOLUTION = 401
 STEEPNESS = 4.0
 
