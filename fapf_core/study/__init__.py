@@ -1,0 +1,1 @@
+"""Study runner: study files expanded into trials, run on executors, stored as Parquet."""
