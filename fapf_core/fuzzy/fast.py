@@ -109,8 +109,10 @@ class CentroidTables:
         """Area and first moment for one evaluation, {label index: strength > 0}."""
         area = moment = 0.0
         above = 0
+        lists, k = self._lists, self.k
         for c, s in sorted(strengths.items(), key=itemgetter(1), reverse=True):
-            xp, fa, fm = self._list((c << self.k) + above)
+            key = (c << k) + above
+            xp, fa, fm = lists[key] if key in lists else self._list(key)
             j = min(bisect_right(xp, s), len(xp) - 1)
             lo = xp[j - 1]
             t = (s - lo) / (xp[j] - lo) if xp[j] > lo else 0.0

@@ -60,9 +60,10 @@ class Mamdani:
         self._blocks = list(zip(present.tolist(), starts.tolist(), ends, strict=True))
         self._fast = None
         self._empty = EMPTY * float(self.grid[-1] - self.grid[0])
-        self._scalar_ok = all(v.batch == 1 for v in inputs)
+        self._scalar_ok = False  # the float path needs the fast tables and shared input MFs
         if defuzz == "centroid" and self.out_mf.shape[0] == 1 and len(output.labels) <= MAX_LABELS:
             self._fast = CentroidTables(self.out_mf[0], self.w_area, self.w_moment)
+            self._scalar_ok = all(v.batch == 1 for v in inputs)
             pairs = zip(rules.antecedents.tolist(), rules.consequents.tolist(), strict=True)
             self._lookup = {tuple(a): c for a, c in pairs}
 
@@ -104,9 +105,9 @@ class Mamdani:
 
     def __call__(self, *x: Array, path: Path = "auto") -> Array:
         """Crisp output (B,) for inputs (B,) each."""
+        if path == "auto" and self._scalar_ok and all(_single(xi) for xi in x):
+            return np.array([self.scalar(*[xi.item() for xi in x])])
         if self._fast is not None and path != "general":
-            if path == "auto" and self._scalar_ok and all(_single(xi) for xi in x):
-                return np.array([self.scalar(*(float(xi[0]) for xi in x))])
             s = self.strengths(*x)
             area, moment = self._fast.moments(s)
             return from_moments(area, moment, self._width, self.default)
@@ -124,11 +125,9 @@ class Mamdani:
 
     def scalar(self, *x: float) -> float:
         """One evaluation on Python floats (shared MFs, centroid): the B = 1 fast path."""
-        if self._fast is None or not self._scalar_ok:
+        if not self._scalar_ok:
             return float(self(*(np.array([xi]) for xi in x), path="general")[0])
-        active = []
-        for var, xi in zip(self.inputs, x, strict=True):
-            active.append(var.scalar(xi))
+        active = [var.scalar(xi) for var, xi in zip(self.inputs, x, strict=True)]
         use_min = self.and_op == "min"
         combos: list[tuple[tuple[int, ...], float]] = [((), 1.0)]
         for labels in active:
@@ -143,7 +142,7 @@ class Mamdani:
             label = lookup.get(key)
             if label is not None and level > strengths.get(label, 0.0):
                 strengths[label] = level
-        area, moment = self._fast.moments_scalar(strengths)
+        area, moment = self._fast.moments_scalar(strengths)  # type: ignore[union-attr]
         return moment / area if area > self._empty else self.default
 
 
