@@ -129,12 +129,14 @@ def test_linear_inertia_runs_from_w_start_to_w_end() -> None:
 def test_same_seed_same_run_other_seed_other_run(cls: type) -> None:
     def trajectory(seed: int) -> list[np.ndarray]:
         opt = cls([-5, 0, 1], [5, 2, 3], {"iterations": 20}, seed=seed)
-        points = []
+        asked, copies = [], []
         while opt.stop_reason is None:
             x = opt.ask()
-            points.append(x.copy())
+            asked.append(x)
+            copies.append(x.copy())
             opt.tell(x, rastrigin(x))
-        return points
+        assert all(np.array_equal(a, c) for a, c in zip(asked, copies, strict=True))  # untouched
+        return copies
 
     first, again, other = trajectory(7), trajectory(7), trajectory(8)
     assert all(np.array_equal(a, b) for a, b in zip(first, again, strict=True))

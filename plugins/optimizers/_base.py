@@ -8,8 +8,9 @@ batch of points, row i belonging to member i.
 
 Protocol: `ask()` returns the batch to evaluate (calling it again before `tell` returns the same
 batch); `tell(x, fitness)` reports the fitness (N,) of that batch, lower is better.  NaN fitness
-counts as worse than anything.  The array `ask` returns is never modified afterwards, and must
-not be modified by the caller, except that `tell` accepts a repaired copy of it.
+counts as worse than anything.  The optimiser never writes to an array after `ask` returned it,
+so a caller may keep it; a caller may also repair points (in place or in a copy) and tell those:
+the memory keeps the points told.  (The array is not made read-only: that costs 5 % here.)
 """
 
 from __future__ import annotations
@@ -89,9 +90,7 @@ class PopulationOptimizer(Optimizer):
     def ask(self) -> Array:
         """Points to evaluate next, shape (N, D), always inside [lower, upper]."""
         if self._pending is None:
-            x = self._propose()
-            x.flags.writeable = False
-            self._pending = x
+            self._pending = self._propose()
         return self._pending
 
     def tell(self, x: Array, fitness: Array) -> None:
