@@ -71,6 +71,8 @@ def test_pso_reaches_threshold_within_budget(fun, dim: int, threshold: float) ->
         {"topology": "gbest", "mode": "linear"},
         {"topology": "ring", "mode": "linear"},
         {"topology": "gbest", "mode": "constant", "w_start": 0.7, "c1": 1.5, "c2": 1.6},
+        {"topology": "gbest", "bounds": "periodic"},
+        {"topology": "ring", "bounds": "periodic", "vmax": 2.0},
     ],
     ids=str,
 )
@@ -144,17 +146,20 @@ def test_same_seed_same_run_other_seed_other_run(cls: type) -> None:
     assert not np.array_equal(first[-1], other[-1])
 
 
-@pytest.mark.parametrize("cls", [PSO, DE])
-def test_points_asked_are_always_inside_the_box(cls: type) -> None:
+@pytest.mark.parametrize(
+    ("cls", "settings"), [(PSO, {}), (PSO, {"bounds": "periodic"}), (DE, {})], ids=str
+)
+def test_points_asked_are_always_inside_the_box(cls: type, settings: dict) -> None:
     """The optimum of this tilted function lies outside the box, so the swarm presses on it."""
     lower, upper = np.array([-1.0, 2.0, -30.0, 0.0]), np.array([1.0, 2.5, 10.0, 1e-3])
-    opt = cls(lower, upper, {"iterations": 200}, seed=0)
+    opt = cls(lower, upper, {"iterations": 200, **settings}, seed=0)
     while opt.stop_reason is None:
         x = opt.ask()
         assert x.shape == (30, 4)
         assert np.all(x >= lower) and np.all(x <= upper)
         opt.tell(x, x @ np.array([1.0, -1.0, 1.0, 1.0]))
-    np.testing.assert_allclose(opt.result().x, [-1.0, 2.5, -30.0, 0.0], atol=1e-6)
+    if not settings:  # on a torus the edge is a cliff, not a wall to settle against
+        np.testing.assert_allclose(opt.result().x, [-1.0, 2.5, -30.0, 0.0], atol=1e-6)
 
 
 def test_pso_velocity_is_clamped() -> None:

@@ -20,9 +20,14 @@ Velocity clamping: |v_d| <= vmax * (upper_d - lower_d).  Initial velocities are 
 (Engelbrecht 2012: random initial velocities mainly push particles out of the box) and initial
 positions uniform in the box.
 
-Bound handling, "absorbing walls" (Robinson & Rahmat-Samii 2004): a component that leaves
-[lower, upper] is clipped to the bound and its velocity set to zero, so every point asked is
-inside the box and the particle's next move is decided by its attractors alone.
+Bound handling (`bounds`), so that every point asked is inside the box:
+  * 'absorb' (default), "absorbing walls" (Robinson & Rahmat-Samii 2004): a component that
+    leaves [lower, upper] is clipped to the bound and its velocity set to zero; the particle's
+    next move is decided by its attractors alone.  Right for tuning, where the best gain often
+    sits on a bound.
+  * 'periodic': the box is a torus, a particle leaving one side re-enters at the other
+    (pyswarms' default).  More exploration on multimodal test functions, meaningless for most
+    physical parameters; offered mainly to compare like with like.
 
 All randomness comes from `self.rng`, so a seed fixes the whole trajectory.  An iteration costs
 about fifteen numpy calls on (N, D) arrays; nothing loops over particles in Python.
@@ -72,6 +77,9 @@ class PSOParams(BudgetParams):
     w_end: float = param(0.4, lo=0.0, hi=1.5, description="inertia weight at the end ('linear')")
     c1: float = param(1.49445, lo=0.0, hi=4.0, description="cognitive (personal best) coefficient")
     c2: float = param(1.49445, lo=0.0, hi=4.0, description="social (neighbourhood) coefficient")
+    bounds: Literal["absorb", "periodic"] = param(
+        "absorb", description="leaving the box: clip and stop ('absorb') or wrap ('periodic')"
+    )
     vmax: float = param(
         0.5, lo=0.001, hi=2.0, description="velocity clamp as a fraction of each bound's range"
     )
@@ -108,6 +116,7 @@ class PSO(PopulationOptimizer):
         shape = (self.n, self.dim)
         # Bounds as full (N, D) arrays: broadcasting a (D,) row costs as much as the op itself.
         self._lo, self._hi = (np.tile(b, (self.n, 1)) for b in (self.lower, self.upper))
+        self._span = self._hi - self._lo
         self._vmax = np.tile(p.vmax * self.span, (self.n, 1))
         self._vmin = -self._vmax
         k = p.neighbours
@@ -160,6 +169,12 @@ class PSO(PopulationOptimizer):
         np.minimum(v, self._vmax, out=v)
         np.maximum(v, self._vmin, out=v)
         moved = x + v
+        if self.params.bounds == "periodic":
+            moved -= self._lo
+            np.mod(moved, self._span, out=moved)
+            moved += self._lo
+            self.x = moved
+            return moved
         x_new = np.minimum(moved, self._hi)
         np.maximum(x_new, self._lo, out=x_new)
         v[moved != x_new] = 0.0  # absorbing walls
