@@ -8,12 +8,15 @@
     sphere, Rosenbrock and Rastrigin in 10-D.  pyswarms gets the same coefficients as our default
     (Clerc's constriction: w = 0.729, c1 = c2 = 1.49445) and runs once with its default bound
     handling ('periodic': a particle leaving one side re-enters at the other) and once with
-    'nearest' (clip to the bound, as ours does).
+    'nearest' (clip to the bound, as our default does).  Our PSO also runs once configured like
+    pyswarms' default: periodic bounds and no velocity clamp (vmax = 1e6 ranges).
 
 pyswarms draws from numpy's global generator, so it is seeded with np.random.seed here; fapf's
 optimisers take `seed=` and use their own generator.
 
-    .venv/bin/python bench/bench_optimizers.py [--seeds 10] [--iterations 300] [--repeats 30]
+    .venv/bin/python bench/bench_optimizers.py [--seeds 25] [--iterations 300] [--repeats 30]
+
+25 seeds rather than 10 by default: on Rastrigin the median of 10 seeds still moves by +-1.5.
 """
 
 from __future__ import annotations
@@ -73,11 +76,15 @@ def _pyswarms(bh_strategy: str) -> Callable[..., float]:
     return run
 
 
+PYSWARMS_DEFAULT = "pyswarms 1.3 GlobalBestPSO, periodic bounds (default)"
 CONTENDERS = {
     "fapf PSO (gbest, constriction)": _ours(PSO),
     "fapf PSO (ring, k=1)": _ours(PSO, topology="ring"),
+    "fapf PSO (gbest, periodic bounds, no clamp: like pyswarms' default)": _ours(
+        PSO, bounds="periodic", vmax=1e6
+    ),
     "fapf DE (best1bin)": _ours(DE),
-    "pyswarms 1.3 GlobalBestPSO, periodic bounds (default)": _pyswarms("periodic"),
+    PYSWARMS_DEFAULT: _pyswarms("periodic"),
     "pyswarms 1.3 GlobalBestPSO, nearest bounds": _pyswarms("nearest"),
 }
 
@@ -95,15 +102,12 @@ class Timed:
         return y
 
 
-def overhead_us(run: Callable[..., float], iters: int, repeats: int) -> float:
-    """Median over repeats of (wall time - objective time) / iterations, in microseconds."""
-    samples = []
-    for seed in range(repeats):
-        objective = Timed(sphere)
-        t = time.perf_counter()
-        run(objective, 30, -5.12, 5.12, 30, iters, seed)
-        samples.append((time.perf_counter() - t - objective.seconds) / iters * 1e6)
-    return float(np.median(samples))
+def overhead_us(run: Callable[..., float], iters: int, seed: int) -> float:
+    """One run's (wall time - objective time) / iterations, in microseconds."""
+    objective = Timed(sphere)
+    t = time.perf_counter()
+    run(objective, 30, -5.12, 5.12, 30, iters, seed)
+    return (time.perf_counter() - t - objective.seconds) / iters * 1e6
 
 
 def calibration_us() -> float:
@@ -117,21 +121,24 @@ def calibration_us() -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--seeds", type=int, default=25)
     ap.add_argument("--iterations", type=int, default=300)
     ap.add_argument("--repeats", type=int, default=30)
     args = ap.parse_args()
     logging.disable(logging.CRITICAL)  # pyswarms logs every run
 
-    print(f"Python {platform.python_version()}, numpy {np.__version__}, {platform.machine()}; ")
+    print(f"Python {platform.python_version()}, numpy {np.__version__}, {platform.machine()}, ")
     print(f"one numpy call on a 30x30 array: {calibration_us():.2f} µs\n")
     print(f"(a) Optimiser overhead, 30 particles x 30 dims, {args.iterations} iterations per run\n")
-    print("| optimiser | µs / iteration |\n|---|---:|")
-    timings = {
-        name: overhead_us(run, args.iterations, args.repeats) for name, run in CONTENDERS.items()
-    }
-    for name, us in timings.items():
-        print(f"| {name} | {us:.1f} |")
+    samples: dict[str, list[float]] = {name: [] for name in CONTENDERS}
+    for seed in range(args.repeats):  # interleaved, so all see the same machine load
+        for name, run in CONTENDERS.items():
+            samples[name].append(overhead_us(run, args.iterations, seed))
+    reference = float(np.median(samples[PYSWARMS_DEFAULT]))
+    print("| optimiser | µs / iteration | speed-up vs pyswarms default |\n|---|---:|---:|")
+    for name, times in samples.items():
+        us = float(np.median(times))
+        print(f"| {name} | {us:.1f} | {reference / us:.1f}x |")
 
     n, iters = 30, args.iterations
     print(f"\n(b) Median best fitness over {args.seeds} seeds, 10-D, {n} x {iters} evaluations\n")

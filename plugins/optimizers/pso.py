@@ -81,7 +81,10 @@ class PSOParams(BudgetParams):
         "absorb", description="leaving the box: clip and stop ('absorb') or wrap ('periodic')"
     )
     vmax: float = param(
-        0.5, lo=0.001, hi=2.0, description="velocity clamp as a fraction of each bound's range"
+        0.5,
+        lo=0.001,
+        hi=1e6,
+        description="velocity clamp as a fraction of each bound's range (1e6: practically none)",
     )
 
 
