@@ -1,8 +1,12 @@
-"""Built-in executors for study trials."""
+"""Built-in executors for study trials: in-process, process pool (default), Dask distributed."""
 
 from fapf_core.hookspecs import hookimpl
+
+from .dask import DaskExecutor
+from .inprocess import InProcessExecutor
+from .pool import PoolExecutor
 
 
 @hookimpl
 def fapf_executors() -> list[type]:
-    return []
+    return [InProcessExecutor, PoolExecutor, DaskExecutor]

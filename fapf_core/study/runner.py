@@ -1,0 +1,135 @@
+"""Run a study: skip the trials already stored, batch the rest, run them on an executor.
+
+Each finished batch is committed at once (see `store.py`), so a run stopped by Ctrl-C, a
+crash or SIGKILL resumes where it stopped and ends with exactly the rows of an uninterrupted
+run.  The table does not depend on the executor, the batching or the worker count, except in
+the columns of `store.RUN_COLUMNS`.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from tqdm import tqdm
+
+from .. import __version__
+from ..params import build_params
+from ..registry import get_registry
+from .executor import Executor
+from .expand import Study
+from .store import StudyStore
+from .trial import Trial, group_trials
+from .worker import BatchResult, BatchTask, run_batch
+
+
+@dataclass
+class RunSummary:
+    out: Path
+    total: int
+    skipped: int  # already done before this run
+    ran: int
+    failed: int
+    interrupted: bool
+
+
+def config_row(study: Study, trial: Trial) -> dict[str, Any]:
+    """The configuration columns of a trial: names, every parameter flattened, versions."""
+    reg = get_registry()
+    row: dict[str, Any] = {
+        "trial_id": trial.trial_id,
+        "trial_index": trial.index,
+        "study": study.name,
+        "scheme": trial.scheme,
+        "scenario": trial.scenario_label,
+        "seed": trial.seed,
+        "fapf_version": __version__,
+    }
+    for role, name in trial.plugins.items():
+        info = reg.plugins[role][name]
+        row[role] = name
+        row[f"{role}_distribution"] = info.distribution
+        row[f"{role}_version"] = info.version
+        for key, value in trial.params[role].items():
+            scalar = isinstance(value, (int, float, bool, str)) or value is None
+            row[f"{role}.{key}"] = value if scalar else json.dumps(value)
+    return row
+
+
+def make_executor(
+    study: Study, name: str | None, workers: int | None, scheduler: str | None
+) -> Executor:
+    """The executor the CLI options (or else the study file) ask for."""
+    settings = study.spec.executor
+    name = name or ("dask" if scheduler else settings.name)
+    cls = get_registry().get("executor", name)
+    values = {
+        "workers": settings.workers if workers is None else workers,
+        "scheduler": scheduler or settings.scheduler,
+    }
+    params = build_params(cls.Params, values, source=f"executor {name}")
+    executor: Executor = cls(params)
+    return executor
+
+
+def tasks_for(study: Study, trials: list[Trial]) -> list[BatchTask]:
+    spec = study.spec
+    return [
+        BatchTask(
+            tuple(batch),
+            spec.loop.model_dump(),
+            spec.output.trajectories,
+            spec.output.trajectory_stride,
+            spec.executor.timeout,
+        )
+        for batch in group_trials(trials, spec.executor.max_batch)
+    ]
+
+
+def _commit(store: StudyStore, study: Study, task: BatchTask, result: BatchResult) -> int:
+    by_id = {row["trial_id"]: row for row in result.rows}
+    now = dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
+    rows = [{**config_row(study, t), **by_id[t.trial_id], "finished_at": now} for t in task.trials]
+    store.commit(pd.DataFrame(rows), result.trajectories)
+    return sum(row["status"] != "ok" for row in rows)
+
+
+def run_study(
+    study: Study,
+    *,
+    out: str | Path | None = None,
+    executor: str | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+) -> RunSummary:
+    """Run every pending trial of `study`; Ctrl-C stops cleanly and keeps what is done."""
+    store = StudyStore(study.out_dir(out))
+    done = store.done_ids()
+    pending = [t for t in study.trials if t.trial_id not in done]
+    skipped = len(study.trials) - len(pending)
+    summary = RunSummary(store.root, len(study.trials), skipped, 0, 0, False)
+    if not pending:
+        return summary
+    tasks = tasks_for(study, pending)
+    tqdm.monitor_interval = 0  # no monitor thread: the pool forks its workers
+    bar = tqdm(total=len(pending), unit="trial", disable=not progress, desc=study.name)
+    runner = make_executor(study, executor, workers, scheduler)
+    by_first = {t.trials[0].trial_id: t for t in tasks}
+    try:
+        for result in runner.run(run_batch, tasks):
+            task = by_first[result.rows[0]["trial_id"]]
+            summary.failed += _commit(store, study, task, result)
+            summary.ran += len(task.trials)
+            bar.update(len(task.trials))
+    except KeyboardInterrupt:
+        summary.interrupted = True
+        runner.cancel()
+    finally:
+        bar.close()
+        runner.close()
+    return summary

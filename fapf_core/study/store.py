@@ -1,0 +1,120 @@
+"""Study storage: immutable Parquet part files, each written to a temp name and renamed.
+
+Layout of a study's output folder::
+
+    trials/part-<hash>.parquet        one row per trial (the table `load_study` returns)
+    trajectories/part-<hash>.parquet  long format keyed by trial_id (when recorded)
+
+A part is complete or absent: it is written under a hidden temporary name, flushed to disk
+and renamed (atomic on POSIX), so a SIGKILL leaves at most a stray ``.tmp-*`` file, which
+readers ignore.  The trajectory part is committed before the trial part that refers to it, so
+every trial row found has its trajectories.  A trial counts as done once its row exists.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import uuid
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+#: leading columns in this order; all other columns follow alphabetically
+LEADING = ("trial_id", "trial_index", "study", "scheme", "scenario", "seed", "status")
+#: columns that depend on how and when a trial ran, not on what it computed
+RUN_COLUMNS = ("wall_time", "batch_size", "worker", "finished_at")
+
+
+def _parts(folder: Path) -> list[Path]:
+    return sorted(folder.glob("part-*.parquet")) if folder.is_dir() else []
+
+
+def write_part(folder: Path, frame: pd.DataFrame, key: str) -> Path:
+    """Write `frame` atomically as folder/part-<hash of key>.parquet."""
+    folder.mkdir(parents=True, exist_ok=True)
+    name = f"part-{hashlib.sha256(key.encode()).hexdigest()[:20]}.parquet"
+    tmp = folder / f".tmp-{uuid.uuid4().hex}.parquet"
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    with open(tmp, "wb") as fh:
+        pq.write_table(table, fh, compression="zstd")
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, folder / name)
+    dir_fd = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(dir_fd)
+    finally:
+        os.close(dir_fd)
+    return folder / name
+
+
+class StudyStore:
+    """The output folder of one study."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.root = Path(root)
+        self.trials_dir = self.root / "trials"
+        self.traj_dir = self.root / "trajectories"
+
+    def done_ids(self) -> set[str]:
+        """Ids of every trial with a committed row."""
+        ids: set[str] = set()
+        for part in _parts(self.trials_dir):
+            ids.update(pq.read_table(part, columns=["trial_id"]).column(0).to_pylist())
+        return ids
+
+    def commit(self, rows: pd.DataFrame, trajectories: pd.DataFrame | None) -> None:
+        """Store one finished batch: trajectories first, then the rows that mark it done."""
+        key = ",".join(sorted(rows["trial_id"]))
+        if trajectories is not None and len(trajectories):
+            write_part(self.traj_dir, trajectories, key)
+        write_part(self.trials_dir, rows, key)
+
+
+def _read(parts: Iterable[Path], columns: Sequence[str] | None = None, filters=None) -> pa.Table:
+    tables = [pq.read_table(p, columns=columns, filters=filters) for p in parts]
+    tables = [t for t in tables if t.num_rows]
+    if not tables:
+        return pa.table({})
+    return pa.concat_tables(tables, promote_options="permissive")
+
+
+def _ordered(frame: pd.DataFrame) -> pd.DataFrame:
+    lead = [c for c in LEADING if c in frame.columns]
+    rest = sorted(c for c in frame.columns if c not in lead)
+    frame = frame[lead + rest]
+    if "trial_index" in frame.columns:
+        frame = frame.sort_values(["trial_index", "trial_id"], kind="stable")
+        frame = frame.drop_duplicates("trial_id", keep="first")
+    return frame.reset_index(drop=True)
+
+
+def output_dir(path: str | Path) -> Path:
+    """An output folder as given, or the output folder of a study file."""
+    path = Path(path)
+    if path.suffix == ".toml":
+        from .expand import read_study_file
+
+        spec = read_study_file(path)
+        return path.parent / (spec.study.out or f"results/{spec.study.name}")
+    return path
+
+
+def load_study(path: str | Path) -> pd.DataFrame:
+    """The trial table (one row per trial) of a study output folder or study file."""
+    store = StudyStore(output_dir(path))
+    return _ordered(_read(_parts(store.trials_dir)).to_pandas())
+
+
+def load_trajectories(path: str | Path, trial_ids: Sequence[str] | None = None) -> pd.DataFrame:
+    """The long trajectory table of the given trials (all when None), sorted by trial and step."""
+    store = StudyStore(output_dir(path))
+    filters = None if trial_ids is None else [("trial_id", "in", list(trial_ids))]
+    frame = _read(_parts(store.traj_dir), filters=filters).to_pandas()
+    if frame.empty:
+        return frame
+    return frame.sort_values(["trial_id", "step"], kind="stable").reset_index(drop=True)

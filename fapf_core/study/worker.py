@@ -1,0 +1,134 @@
+"""What an executor runs: one batched rollout of trials, returned as table rows.
+
+A rollout that raises is retried trial by trial, so only the failing trials become error rows
+(with their traceback) and the others keep their results.  A rollout that exceeds the
+timeout marks its trials "timeout" (enforced with SIGALRM where the task runs on a process's
+main thread: in-process and process-pool executors; Dask runs tasks on worker threads).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import threading
+import time
+import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..build import make
+from ..episode import LoopSettings, run_episode
+from .trial import Trial
+
+
+class RolloutTimeout(Exception):
+    """The rollout ran longer than the study's executor.timeout."""
+
+
+@dataclass(frozen=True)
+class BatchTask:
+    """Everything a worker needs, picklable: the trials, loop settings and what to record."""
+
+    trials: tuple[Trial, ...]
+    loop: dict[str, float]
+    record: bool
+    stride: int
+    timeout: float | None
+
+
+@dataclass
+class BatchResult:
+    rows: list[dict[str, Any]]
+    trajectories: pd.DataFrame | None
+
+
+@contextmanager
+def _deadline(seconds: float | None) -> Iterator[None]:
+    usable = seconds is not None and threading.current_thread() is threading.main_thread()
+    if not usable:
+        yield
+        return
+
+    def _expired(signum: int, frame: Any) -> None:
+        raise RolloutTimeout(f"rollout exceeded the timeout of {seconds:g} s")
+
+    previous = signal.signal(signal.SIGALRM, _expired)
+    signal.setitimer(signal.ITIMER_REAL, float(seconds))  # type: ignore[arg-type]
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _rollout(task: BatchTask, trials: tuple[Trial, ...]) -> tuple[list[dict], pd.DataFrame | None]:
+    seeds = [t.seed for t in trials]
+    first = trials[0]
+    plugins = {
+        role: make(role, first.plugins[role], [t.params[role] for t in trials], seed=seeds)
+        for role in ("robot", "planner", "controller")
+    }
+    settings = LoopSettings(**task.loop, record=task.record)
+    result = run_episode(
+        first.scenario, plugins["robot"], plugins["planner"], plugins["controller"], settings
+    )
+    plugins["robot"].close()
+    metrics = result.metrics_frame().drop(columns="episode").to_dict("records")
+    rows = [{**m, "status": "ok"} for m in metrics]
+    traj = None
+    if task.record:
+        traj = result.trajectory_frame()
+        traj = traj[traj["step"] % task.stride == 0]
+        traj.insert(0, "trial_id", np.asarray([t.trial_id for t in trials])[traj.pop("episode")])
+    return [_plain(r) for r in rows], traj
+
+
+def _plain(row: dict[str, Any]) -> dict[str, Any]:
+    """numpy scalars to Python ones, so every executor produces identical Parquet types."""
+    return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in row.items()}
+
+
+def _failure(status: str, exc: BaseException) -> dict[str, Any]:
+    return {
+        "status": status,
+        "error": f"{type(exc).__name__}: {exc}",
+        "traceback": "".join(traceback.format_exception(exc)),
+    }
+
+
+def run_batch(task: BatchTask) -> BatchResult:
+    """Run the task's trials as one rollout (or one by one after a failure)."""
+    start = time.perf_counter()
+    frames: list[pd.DataFrame] = []
+    try:
+        with _deadline(task.timeout):
+            rows, traj = _rollout(task, task.trials)
+        frames += [] if traj is None else [traj]
+    except RolloutTimeout as exc:
+        rows = [_failure("timeout", exc) for _ in task.trials]
+    except Exception:
+        rows = []
+        for trial in task.trials:
+            try:
+                with _deadline(task.timeout):
+                    (row,), traj = _rollout(task, (trial,))
+                frames += [] if traj is None else [traj]
+            except RolloutTimeout as exc:
+                row = _failure("timeout", exc)
+            except Exception as exc:
+                row = _failure("error", exc)
+            rows.append(row)
+    wall = time.perf_counter() - start
+    worker = f"{socket.gethostname()}:{os.getpid()}"
+    for trial, row in zip(task.trials, rows, strict=True):
+        row.update(
+            trial_id=trial.trial_id, wall_time=wall, batch_size=len(task.trials), worker=worker
+        )
+    trajectories = pd.concat(frames, ignore_index=True) if frames else None
+    return BatchResult(rows, trajectories)

@@ -1,0 +1,51 @@
+"""Dask distributed executor: a LocalCluster by default, or an existing cluster (--scheduler).
+
+Each task is one batched rollout, so per-task scheduling overhead (milliseconds) stays small
+next to the rollout itself.  Workers must have the same fapf and plugins installed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
+
+from fapf_core.study.executor import Executor
+
+
+class DaskExecutor(Executor):
+    name = "dask"
+    summary = "Run trials on Dask distributed (LocalCluster, or --scheduler tcp://host:port)"
+
+    def __init__(self, params: Any = None) -> None:
+        super().__init__(params)
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError as exc:  # optional dependency
+            raise RuntimeError("the dask executor needs `pip install fapf[dask]`") from exc
+        self.cluster = None
+        if self.params.scheduler:  # type: ignore[attr-defined]
+            self.client = Client(self.params.scheduler)  # type: ignore[attr-defined]
+        else:
+            self.cluster = LocalCluster(
+                n_workers=self.workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+            )
+            self.client = Client(self.cluster)
+        self.futures: list[Any] = []
+
+    def run(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[Any]:
+        from distributed import as_completed
+
+        self.futures = self.client.map(fn, list(tasks), pure=False)
+        for future in as_completed(self.futures):
+            yield future.result()
+
+    def cancel(self) -> None:
+        self.client.cancel(self.futures)
+
+    def close(self) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()

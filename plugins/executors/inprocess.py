@@ -1,0 +1,17 @@
+"""In-process executor: tasks run one after another in the calling process (debugging, tests)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
+
+from fapf_core.study.executor import Executor
+
+
+class InProcessExecutor(Executor):
+    name = "inprocess"
+    summary = "Run trials one batch after another in this process"
+
+    def run(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[Any]:
+        for task in tasks:
+            yield fn(task)
