@@ -24,8 +24,17 @@ REACTION_CYCLES = 8000  # measured: the board acts on a frame about 5600 cycles 
 MAX_CHUNK = 32  # host bytes per run: half the emulated UART's input FIFO
 
 # GP2Y0A21 curve of firmware/fapf/ir.c as (mV, mm); distance_to_mv inverts it for the ADC inputs.
-IR_CURVE = ((400, 800), (450, 700), (500, 600), (600, 500), (750, 400), (900, 300), (1300, 200),
-            (1650, 150), (2300, 100))
+IR_CURVE = (
+    (400, 800),
+    (450, 700),
+    (500, 600),
+    (600, 500),
+    (750, 400),
+    (900, 300),
+    (1300, 200),
+    (1650, 150),
+    (2300, 100),
+)
 
 
 def distance_to_mv(metres: float) -> int:
@@ -43,94 +52,44 @@ class Received:
     frame: sl.Frame
 
 
-class EmulatedBoard:
-    def __init__(self, harness: Path, elf: Path, timeout: float = 10.0) -> None:
+class Harness:
+    """The harness process alone: the chip's time, pins and analog inputs, no UART reader.
+
+    `pty` is the board's UART0; whoever opens it must read exactly the bytes each run reports.
+    """
+
+    def __init__(self, harness: Path, elf: Path) -> None:
         self.proc = subprocess.Popen(
-            [str(harness), str(elf)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+            [str(harness), str(elf)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
             stderr=subprocess.DEVNULL,
         )
         first = self._reply()
         if not first.startswith("pty "):
             raise RuntimeError(f"harness did not start: {first!r}")
-        self.port = serial.Serial(first.split()[1], 115200, timeout=timeout)
-        self.timeout = timeout
+        self.pty = first.split()[1]
         self.cycle = 0
-        self.received: list[Received] = []
-        self.decoder = sl.FrameDecoder()
-        self._read_total = 0
-        self._unannounced = 0
-        self._seq = 0
+        self.sent = 0  # bytes the board has sent since boot
 
     def close(self) -> None:
         if self.proc.poll() is None:
             self._command("quit", reply=False)
             self.proc.wait(timeout=5)
-        self.port.close()
 
-    def __enter__(self) -> EmulatedBoard:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    # Time.
-    def run(self, cycles: int) -> list[Received]:
-        """Advance the chip; return the frames the board sent meanwhile."""
-        reply = self._command(f"run {cycles} {self._unannounced}").split()
-        self._unannounced = 0
+    def run_chip(self, cycles: int, announced: int = 0) -> int:
+        """Hand the `announced` bytes just written to the pty to the UART, then emulate `cycles`;
+        return how many bytes the board sent meanwhile."""
+        reply = self._command(f"run {cycles} {announced}").split()
         if reply[0] != "ok":
             raise RuntimeError(f"harness: {' '.join(reply)}")
-        self.cycle, sent = int(reply[1]), int(reply[2])
-        data = self.port.read(sent - self._read_total)
-        self._read_total += len(data)
-        if self._read_total != sent:
-            raise TimeoutError(f"pty gave {self._read_total} of {sent} board bytes")
-        new = [Received(self.cycle, f) for f in self.decoder.feed(data)]
-        self.received += new
-        return new
-
-    def run_ms(self, ms: float) -> list[Received]:
-        return self.run(round(ms * CYCLES_PER_MS))
+        before, self.cycle, self.sent = self.sent, int(reply[1]), int(reply[2])
+        return self.sent - before
 
     @property
     def ms(self) -> float:
         return self.cycle / CYCLES_PER_MS
-
-    # Link.
-    def write(self, data: bytes) -> list[Received]:
-        """Send raw bytes and run until the board has read and acted on them (their wire time plus
-        REACTION_CYCLES); return the frames received meanwhile."""
-        got = []
-        for i in range(0, len(data), MAX_CHUNK):
-            chunk = data[i : i + MAX_CHUNK]
-            self.port.write(chunk)
-            self.port.flush()
-            self._unannounced += len(chunk)
-            got += self.run(len(chunk) * CYCLES_PER_BYTE + REACTION_CYCLES)
-        return got
-
-    def frame(self, msg: int, payload: bytes = b"", version: int = sl.PROTOCOL_VERSION) -> bytes:
-        """The wire bytes of the next host frame (consumes a sequence number)."""
-        wire = sl.encode_frame(sl.Frame(msg, self._seq & 0xFFFF, payload, version))
-        self._seq += 1
-        return wire
-
-    def send(self, msg: int, payload: bytes = b"", version: int = sl.PROTOCOL_VERSION) -> int:
-        """Send one frame; return its sequence number."""
-        seq = self._seq & 0xFFFF
-        self.write(self.frame(msg, payload, version))
-        return seq
-
-    def replies(self, since: int = 0) -> list:
-        """Typed board messages received from index `since` on."""
-        return [sl.parse_reply(r.frame) for r in self.received[since:]]
-
-    def telemetry(self) -> sl.Telemetry:
-        """The last telemetry frame received."""
-        for r in reversed(self.received):
-            if r.frame.type == sl.Msg.TELEMETRY:
-                return sl.parse_reply(r.frame)  # type: ignore[return-value]
-        raise LookupError("no telemetry yet")
 
     # Pins.
     def set_adc(self, channel: int, millivolts: int) -> None:
@@ -167,3 +126,77 @@ class EmulatedBoard:
         if not line:
             raise RuntimeError(f"harness exited with {self.proc.wait()}")
         return line.strip()
+
+
+class EmulatedBoard(Harness):
+    """The harness with the board's UART opened by pyserial: frames in and out, decoded."""
+
+    def __init__(self, harness: Path, elf: Path, timeout: float = 10.0) -> None:
+        super().__init__(harness, elf)
+        self.port = serial.Serial(self.pty, 115200, timeout=timeout)
+        self.timeout = timeout
+        self.received: list[Received] = []
+        self.decoder = sl.FrameDecoder()
+        self._unannounced = 0
+        self._seq = 0
+
+    def close(self) -> None:
+        super().close()
+        self.port.close()
+
+    def __enter__(self) -> EmulatedBoard:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # Time.
+    def run(self, cycles: int) -> list[Received]:
+        """Advance the chip; return the frames the board sent meanwhile."""
+        sent = self.run_chip(cycles, self._unannounced)
+        self._unannounced = 0
+        data = self.port.read(sent)
+        if len(data) != sent:
+            raise TimeoutError(f"pty gave {len(data)} of {sent} board bytes")
+        new = [Received(self.cycle, f) for f in self.decoder.feed(data)]
+        self.received += new
+        return new
+
+    def run_ms(self, ms: float) -> list[Received]:
+        return self.run(round(ms * CYCLES_PER_MS))
+
+    # Link.
+    def write(self, data: bytes) -> list[Received]:
+        """Send raw bytes and run until the board has read and acted on them (their wire time plus
+        REACTION_CYCLES); return the frames received meanwhile."""
+        got = []
+        for i in range(0, len(data), MAX_CHUNK):
+            chunk = data[i : i + MAX_CHUNK]
+            self.port.write(chunk)
+            self.port.flush()
+            self._unannounced += len(chunk)
+            got += self.run(len(chunk) * CYCLES_PER_BYTE + REACTION_CYCLES)
+        return got
+
+    def frame(self, msg: int, payload: bytes = b"", version: int = sl.PROTOCOL_VERSION) -> bytes:
+        """The wire bytes of the next host frame (consumes a sequence number)."""
+        wire = sl.encode_frame(sl.Frame(msg, self._seq & 0xFFFF, payload, version))
+        self._seq += 1
+        return wire
+
+    def send(self, msg: int, payload: bytes = b"", version: int = sl.PROTOCOL_VERSION) -> int:
+        """Send one frame; return its sequence number."""
+        seq = self._seq & 0xFFFF
+        self.write(self.frame(msg, payload, version))
+        return seq
+
+    def replies(self, since: int = 0) -> list:
+        """Typed board messages received from index `since` on."""
+        return [sl.parse_reply(r.frame) for r in self.received[since:]]
+
+    def telemetry(self) -> sl.Telemetry:
+        """The last telemetry frame received."""
+        for r in reversed(self.received):
+            if r.frame.type == sl.Msg.TELEMETRY:
+                return sl.parse_reply(r.frame)  # type: ignore[return-value]
+        raise LookupError("no telemetry yet")
