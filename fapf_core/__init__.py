@@ -19,6 +19,7 @@ from .interfaces import (
 )
 from .params import Params, param
 from .scenario import Scenario, load_scenario
+from .study.store import load_study, load_trajectories
 
 try:
     __version__ = version("fapf")
@@ -46,6 +47,8 @@ __all__ = [
     "Scenario",
     "Truth",
     "load_scenario",
+    "load_study",
+    "load_trajectories",
     "param",
     "run_episode",
 ]

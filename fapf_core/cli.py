@@ -141,6 +141,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--animate", metavar="GIF", help="write an animation")
     p.add_argument("--trajectory", metavar="PARQUET", help="write the trajectory table")
     p.set_defaults(func=cmd_run)
+
+    from .study.cli import register as register_study
+
+    register_study(sub)
     return parser
 
 

@@ -4,10 +4,27 @@ Public entry points: `load_study_file` (validate and expand), `run_study`, and f
 `load_study` / `load_trajectories` (also exported from `fapf_core`).
 """
 
-from .expand import Study
-from .expand import load_study as load_study_file
-from .runner import RunSummary, run_study
+from typing import Any
+
 from .store import RUN_COLUMNS, load_study, load_trajectories
+
+_LAZY = {
+    "Study": ("expand", "Study"),
+    "load_study_file": ("expand", "load_study"),
+    "RunSummary": ("runner", "RunSummary"),
+    "run_study": ("runner", "run_study"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    """Import the runner only when used: `import fapf_core` stays light."""
+    if name not in _LAZY:
+        raise AttributeError(name)
+    from importlib import import_module
+
+    module, attr = _LAZY[name]
+    return getattr(import_module(f"{__name__}.{module}"), attr)
+
 
 __all__ = [
     "RUN_COLUMNS",

@@ -17,7 +17,6 @@ from typing import Any
 import pandas as pd
 from tqdm import tqdm
 
-from .. import __version__
 from ..params import build_params
 from ..registry import get_registry
 from .executor import Executor
@@ -25,6 +24,12 @@ from .expand import Study
 from .store import StudyStore
 from .trial import Trial, group_trials
 from .worker import BatchResult, BatchTask, run_batch
+
+
+def fapf_version() -> str:
+    from .. import __version__
+
+    return __version__
 
 
 @dataclass
@@ -47,7 +52,7 @@ def config_row(study: Study, trial: Trial) -> dict[str, Any]:
         "scheme": trial.scheme,
         "scenario": trial.scenario_label,
         "seed": trial.seed,
-        "fapf_version": __version__,
+        "fapf_version": fapf_version(),
     }
     for role, name in trial.plugins.items():
         info = reg.plugins[role][name]
