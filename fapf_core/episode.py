@@ -2,8 +2,8 @@
 
 An episode ends when the robot's true position is within the goal tolerance ("goal"), its
 footprint touches an obstacle ("collision"), it leaves the world bounds ("out_of_bounds"), its
-distance to the goal has not improved by `stall_progress` for `stall_time` ("stall": the
-local-minimum case), or at the scenario's time limit ("timeout").
+it has made no headway for `stall_time` ("stall": the local-minimum case, see
+fapf_core.stall), or at the scenario's time limit ("timeout").
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import pandas as pd
 from .interfaces import BatchPlugin, Controller, Planner, Robot
 from .metrics import MetricsAccumulator
 from .scenario import Scenario
+from .stall import StallDetector
 
 Array = np.ndarray
 REASONS = ("goal", "collision", "out_of_bounds", "stall", "timeout")
@@ -36,7 +37,8 @@ class LoopSettings:
 
     dt: float = 0.05  # s, control period
     stall_time: float = 20.0  # s without progress
-    stall_progress: float = 0.25  # m of goal-distance improvement that counts as progress
+    stall_progress: float = 0.25  # m of goal-distance improvement that counts as headway
+    stall_radius: float = 1.0  # m moved from the last headway point that counts as headway
     record: bool = True  # keep the per-step trajectory
 
 
@@ -107,8 +109,13 @@ def run_episode(
     reason = np.full(batch, "", dtype=object)
     end_step = np.zeros(batch, dtype=int)
     odom_error = np.zeros(batch)
-    best = np.linalg.norm(truth.pose[:, :2] - world.goal_at(0.0), axis=1)
-    last_progress = np.zeros(batch)
+    stall = StallDetector(
+        truth.pose[:, :2],
+        np.linalg.norm(truth.pose[:, :2] - world.goal_at(0.0), axis=1),
+        s.stall_progress,
+        s.stall_radius,
+        s.stall_time,
+    )
     lo, hi = world.bounds[:2], world.bounds[2:]
     record: dict[str, list[Array]] = {}
     steps = int(round(scenario.time_limit / s.dt))
@@ -125,15 +132,13 @@ def run_episode(
         metrics.update(active, obs, ref, truth)
         t = (k + 1) * s.dt
         d_goal = np.linalg.norm(truth.pose[:, :2] - world.goal_at(t), axis=1)
-        improved = d_goal < best - s.stall_progress
-        best = np.where(improved, d_goal, best)
-        last_progress = np.where(improved, t, last_progress)
+        stalled = stall.update(t, truth.pose[:, :2], d_goal)
         outside = np.any((truth.pose[:, :2] < lo) | (truth.pose[:, :2] > hi), axis=1)
         for name, hit in (
             ("goal", d_goal <= tolerance),
             ("collision", truth.collided),
             ("out_of_bounds", outside),
-            ("stall", t - last_progress > s.stall_time),
+            ("stall", stalled),
         ):
             newly = hit & (reason == "")
             reason[newly] = name
