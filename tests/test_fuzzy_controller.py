@@ -7,9 +7,12 @@ import pytest
 from fapf_plugins.controllers import fapf_controllers
 from fapf_plugins.controllers.fuzzy import FuzzyController
 
+from fapf_core.build import make
+from fapf_core.episode import LoopSettings, run_episode
 from fapf_core.errors import ConfigError
 from fapf_core.interfaces import Context, Observation, Reference, RobotSpec
 from fapf_core.params import tunable_specs
+from fapf_core.scenario import parse_scenario
 
 TAU = 1.87
 
@@ -92,6 +95,43 @@ def test_per_item_parameters_match_single_runs():
         assert np.allclose(first, together[0][sl], atol=1e-9)
         assert np.allclose(second, together[1][sl], atol=1e-9)
     assert not np.allclose(together[0][0], together[0][1])
+
+
+MIXED = [
+    {},
+    {"velocity_k_e": 5.0, "velocity_u_r2": 0.4, "azimuth_e_c3": 0.6},
+    {},
+    {"azimuth_k_u": 1.0, "azimuth_de_r1": 0.3, "velocity_e_r1": 0.7},
+]
+PAST_ONE_OBSTACLE = {
+    "name": "batch invariance",
+    "bounds": [-2.0, -3.0, 8.0, 3.0],
+    "time_limit": 4.0,
+    "start": {"pose": [0.0, 0.0, 0.0]},
+    "goal": {"position": [6.0, 0.2]},
+    "circles": [{"center": [2.5, 0.3], "radius": 0.4}],
+}
+
+
+def _episode(params: list[dict], seeds: list[int]):
+    b = len(params)
+    robot = make("robot", "sim", [{"ir_noise_std": 0.01}] * b, seed=seeds)
+    planner = make("planner", "mapf", [{}] * b)
+    ctrl = make("controller", "fuzzy", params)
+    scenario = parse_scenario(PAST_ONE_OBSTACLE, "test scenario")
+    return run_episode(scenario, robot, planner, ctrl, LoopSettings(record=True))
+
+
+def test_each_item_of_a_mixed_batch_gives_exactly_its_commands_alone():
+    """Batch invariance over a closed-loop episode (noisy IR, per-item seeds and parameters)."""
+    together = _episode(MIXED, [0, 1, 2, 3])
+    commands = together.trajectory["command"]
+    assert not np.array_equal(commands[:, 0], commands[:, 1])  # the parameters matter
+    for i, params in enumerate(MIXED):
+        alone = _episode([params], [i])
+        end = int(together.end_step[i])
+        assert end > 20 and alone.end_step[0] == end
+        assert np.array_equal(alone.trajectory["command"][:end, 0], commands[:end, i])
 
 
 def _closed_loop(v_ref: float, theta_ref: float, seconds: float = 8.0) -> np.ndarray:

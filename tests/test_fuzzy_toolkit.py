@@ -39,13 +39,11 @@ def test_sigmoid_dsigmoid_gauss_at_known_points():
     assert np.allclose(gaussmf([0.0, 1.0], 0.0, 1.0), [1.0, np.exp(-0.5)])
 
 
-def test_mf_params_per_batch_item_and_scalar_path():
+def test_mf_params_per_batch_item():
     mf = MF.make("tri", [0.0, -1.0], 1.0, 2.0)  # two parameter sets
     assert mf.batch == 2
     assert np.allclose(mf(np.array([0.5, 0.0])), [0.5, 0.5])
     assert mf(np.linspace(0, 2, 5)[None, :]).shape == (2, 5)
-    shared = MF.make("gauss", 0.3, 0.2)
-    assert shared.scalar(0.1) == pytest.approx(float(shared(np.array([0.1]))[0]))
     with pytest.raises(ValueError, match="unknown membership shape 'bell'"):
         MF.make("bell", 1, 2, 3)
 
@@ -133,7 +131,7 @@ def test_no_rule_fires_gives_the_default_not_nan():
     out = system(np.array([0.5, 0.0, 1.0]))
     assert out[0] == 0.0  # universe midpoint
     assert out[1] < -0.5 and out[2] > 0.5
-    assert system.scalar(0.5) == 0.0
+    assert system(np.array([0.5]))[0] == 0.0
     assert _two_rule_system(default=0.3)(np.array([0.5]))[0] == 0.3
     assert np.array_equal(system.activations(np.array([0.5])), [[0.0, 0.0]])
 
@@ -176,18 +174,28 @@ def test_batch_with_per_item_params_equals_item_by_item(and_op, method):
 
 
 @pytest.mark.parametrize("and_op", ["min", "prod"])
-def test_fast_path_equals_general_path(and_op):
+@pytest.mark.parametrize("per_item", [False, True])
+def test_fast_path_equals_general_path(and_op, per_item):
     rng = np.random.default_rng(7)
-    cs = [_random_centres(rng, 1) for _ in range(3)]
+    n = 3000
+    cs = [_random_centres(rng, n if per_item else 1) for _ in range(3)]
     flc = pd_flc(*cs, and_op=and_op)
-    e, de = rng.uniform(-1.2, 1.2, (2, 3000))
-    general = flc(e, de, path="general")
-    assert np.allclose(flc(e, de, path="fast"), general, atol=1e-9)
-    scalar = [flc.scalar(a, b) for a, b in zip(e[:300], de[:300], strict=True)]
-    assert np.allclose(scalar, general[:300], atol=1e-9)
-    assert np.allclose(
-        [flc(e[i : i + 1], de[i : i + 1])[0] for i in range(50)], general[:50], atol=1e-9
-    )
+    e, de = rng.uniform(-1.2, 1.2, (2, n))
+    assert np.allclose(flc(e, de, path="fast"), flc(e, de, path="general"), atol=1e-8)
+
+
+def test_fast_path_is_batch_invariant():
+    """Each item gives bit-identically what it gives alone, whatever the rest of the batch."""
+    rng = np.random.default_rng(5)
+    sets = [_random_centres(rng, 4) for _ in range(3)]
+    pick = rng.integers(0, 4, 500)  # 500 items drawn from 4 parameter sets
+    e, de = rng.uniform(-1.2, 1.2, (2, 500))
+    together = pd_flc(*[c[pick] for c in sets])(e, de)
+    for i in range(0, 500, 25):
+        alone = pd_flc(*[c[pick[i : i + 1]] for c in sets])
+        assert np.array_equal(alone(e[i : i + 1], de[i : i + 1]), together[i : i + 1])
+    shared = pd_flc(*[c[:1] for c in sets])
+    assert np.array_equal(shared(e[pick == 0], de[pick == 0]), together[pick == 0])
 
 
 def test_fast_path_with_gaussian_inputs_many_labels_active():
@@ -201,14 +209,11 @@ def test_fast_path_with_gaussian_inputs_many_labels_active():
     )
     system = Mamdani([var], out, rules)
     x = np.random.default_rng(1).uniform(-1, 1, 500)
-    assert np.allclose(system(x, path="fast"), system(x, path="general"), atol=1e-9)
-    assert np.allclose(
-        [system.scalar(v) for v in x[:50]], system(x[:50], path="general"), atol=1e-9
-    )
+    assert np.allclose(system(x, path="fast"), system(x, path="general"), atol=1e-8)
 
 
-def test_fast_path_refused_when_output_mfs_differ_per_item():
-    rng = np.random.default_rng(0)
-    flc = pd_flc(*[_random_centres(rng, 2) for _ in range(3)])
+def test_fast_path_refused_for_grid_defuzzifiers():
+    flc = pd_flc(*[centres_from_ratios(1.0, 2 / 3, 0.5)] * 3)
+    system = Mamdani(flc.inputs, flc.output, flc.rules, defuzz="bisector")
     with pytest.raises(ValueError, match="no fast path"):
-        flc(np.zeros(2), np.zeros(2), path="fast")
+        system(np.zeros(2), np.zeros(2), path="fast")

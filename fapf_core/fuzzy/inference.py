@@ -5,8 +5,13 @@ antecedent memberships; clip each output MF at the strongest rule naming it (min
 max aggregation); defuzzify on a grid of `resolution` points over the output universe.  When no
 rule fires the output is `default` (the universe midpoint unless given), never NaN.
 
-With the centroid and output MFs shared by the batch, an exact fast path (fast.py) skips the
-grid: vectorised for B > 1, on Python floats for B = 1.  `path="general"` forces the grid.
+With the centroid, a fast path (fast.py) skips the grid: exact up to levels rounded to 1e-9,
+with tables per distinct set of output MFs, and the same arithmetic for every batch size.
+`path="general"` forces the grid (any defuzzifier); `path="fast"` refuses to fall back to it.
+
+Batch invariance: on the fast path an item's output is bit-identical whatever else is in its
+batch (elementwise arithmetic, exact max, additions in a fixed order); episodes can be chunked
+freely and an optimiser may evaluate per-particle parameters in one batch.
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ from typing import Literal
 
 import numpy as np
 
-from .defuzz import EMPTY, GRID_METHODS, METHODS, from_moments, trapezoid_weights, weighted_average
+from .defuzz import GRID_METHODS, METHODS, from_moments, trapezoid_weights, weighted_average
 from .fast import MAX_LABELS, CentroidTables
 from .rules import RuleBase
 from .variables import Variable
@@ -55,17 +60,18 @@ class Mamdani:
         order = np.argsort(rules.consequents, kind="stable")
         self._inverse = np.argsort(order)
         self._antecedents = [rules.antecedents[order, j] for j in range(len(self.inputs))]
-        present, starts = np.unique(rules.consequents[order], return_index=True)
-        ends = [*starts[1:].tolist(), len(order)]
-        self._blocks = list(zip(present.tolist(), starts.tolist(), ends, strict=True))
-        self._fast = None
-        self._empty = EMPTY * float(self.grid[-1] - self.grid[0])
-        self._scalar_ok = False  # the float path needs the fast tables and shared input MFs
-        if defuzz == "centroid" and self.out_mf.shape[0] == 1 and len(output.labels) <= MAX_LABELS:
-            self._fast = CentroidTables(self.out_mf[0], self.w_area, self.w_moment)
-            self._scalar_ok = all(v.batch == 1 for v in inputs)
-            pairs = zip(rules.antecedents.tolist(), rules.consequents.tolist(), strict=True)
-            self._lookup = {tuple(a): c for a, c in pairs}
+        self._present, self._starts = np.unique(rules.consequents[order], return_index=True)
+        self._fast: CentroidTables | None = None
+        if defuzz == "centroid" and len(output.labels) <= MAX_LABELS:
+            self._fast, self._group = self._centroid_tables()
+
+    def _centroid_tables(self) -> tuple[CentroidTables, Array]:
+        """Tables for each distinct set of output MF parameters, and each item's group (P,)."""
+        params = np.concatenate([mf.params for mf in self.output.terms.values()], axis=1)
+        _, first, group = np.unique(params, axis=0, return_index=True, return_inverse=True)
+        tables = CentroidTables(len(self.output.labels), self.w_area, self.w_moment)
+        tables.add_groups(self.out_mf[first])
+        return tables, group.reshape(-1)
 
     def memberships(self, *x: Array) -> list[Array]:
         """One (B, L_j) membership array per input."""
@@ -94,9 +100,11 @@ class Mamdani:
     def strengths(self, *x: Array) -> Array:
         """Strength of every output label (B, K) for inputs x: the strongest rule concluding it."""
         alpha = self._fire(*x)
+        top = np.maximum.reduceat(alpha, self._starts, axis=0)
+        if len(self._present) == len(self.output.labels):
+            return top.T
         s = np.zeros((len(self.output.labels), alpha.shape[1]))
-        for k, lo, hi in self._blocks:  # a loop: np.maximum.reduceat over axis 0 is slow
-            s[k] = alpha[lo:hi].max(axis=0)
+        s[self._present] = top
         return s.T
 
     def aggregate(self, s: Array) -> Array:
@@ -105,14 +113,11 @@ class Mamdani:
 
     def __call__(self, *x: Array, path: Path = "auto") -> Array:
         """Crisp output (B,) for inputs (B,) each."""
-        if path == "auto" and self._scalar_ok and all(_single(xi) for xi in x):
-            return np.array([self.scalar(*[xi.item() for xi in x])])
         if self._fast is not None and path != "general":
-            s = self.strengths(*x)
-            area, moment = self._fast.moments(s)
+            area, moment = self._fast.moments(self.strengths(*x), self._group)
             return from_moments(area, moment, self._width, self.default)
         if path == "fast":
-            raise ValueError("no fast path: needs the centroid and output MFs shared by the batch")
+            raise ValueError("no fast path: needs the centroid and at most 9 output labels")
         s = self.strengths(*x)
         if self.defuzz == "weighted_average":
             centres = (self.out_mf * self.w_moment).sum(-1) / (self.out_mf * self.w_area).sum(-1)
@@ -122,30 +127,3 @@ class Mamdani:
     @property
     def _width(self) -> float:
         return float(self.grid[-1] - self.grid[0])
-
-    def scalar(self, *x: float) -> float:
-        """One evaluation on Python floats (shared MFs, centroid): the B = 1 fast path."""
-        if not self._scalar_ok:
-            return float(self(*(np.array([xi]) for xi in x), path="general")[0])
-        active = [var.scalar(xi) for var, xi in zip(self.inputs, x, strict=True)]
-        use_min = self.and_op == "min"
-        combos: list[tuple[tuple[int, ...], float]] = [((), 1.0)]
-        for labels in active:
-            combos = [
-                ((*key, i), (lv if lv < m else m) if use_min else lv * m)
-                for key, lv in combos
-                for i, m in labels
-            ]
-        strengths: dict[int, float] = {}
-        lookup = self._lookup
-        for key, level in combos:
-            label = lookup.get(key)
-            if label is not None and level > strengths.get(label, 0.0):
-                strengths[label] = level
-        area, moment = self._fast.moments_scalar(strengths)  # type: ignore[union-attr]
-        return moment / area if area > self._empty else self.default
-
-
-def _single(x: Array) -> bool:
-    """True for an array of shape (1,): the B = 1 call."""
-    return getattr(x, "shape", None) == (1,)

@@ -12,9 +12,8 @@ Shapes (parameter order as in scikit-fuzzy; MATLAB's sigmf takes (slope, centre)
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -70,37 +69,12 @@ SHAPES: dict[str, tuple[Callable[..., Array], int]] = {
 }
 
 
-def _ramp_scalar(x: float, lo: float, hi: float) -> float:
-    if hi > lo:
-        return min(max((x - lo) / (hi - lo), 0.0), 1.0)
-    return 1.0 if x >= lo else 0.0
-
-
-def _expit_scalar(z: float) -> float:
-    return 1.0 / (1.0 + math.exp(-z)) if z >= 0 else math.exp(z) / (1.0 + math.exp(z))
-
-
-def _scalar(shape: str, x: float, p: list[float]) -> float:
-    """The same functions on Python floats (the B = 1 fast path)."""
-    if shape == "tri":
-        return min(_ramp_scalar(x, p[0], p[1]), _ramp_scalar(-x, -p[2], -p[1]))
-    if shape == "trap":
-        return min(_ramp_scalar(x, p[0], p[1]), _ramp_scalar(-x, -p[3], -p[2]))
-    if shape == "sigmoid":
-        return _expit_scalar(p[1] * (x - p[0]))
-    if shape == "dsigmoid":
-        d = _expit_scalar(p[1] * (x - p[0])) - _expit_scalar(p[3] * (x - p[2]))
-        return min(max(d, 0.0), 1.0)
-    return math.exp(-((x - p[0]) ** 2) / (2.0 * p[1] ** 2))
-
-
 @dataclass(frozen=True)
 class MF:
     """One membership function; `params` is (P, k) with P = 1 (shared) or one row per item."""
 
     shape: str
     params: Array
-    _first: list[float] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.shape not in SHAPES:
@@ -110,7 +84,6 @@ class MF:
             raise ValueError(
                 f"{self.shape} needs params of shape (P, {k}), got {self.params.shape}"
             )
-        object.__setattr__(self, "_first", self.params[0].tolist())
 
     @classmethod
     def make(cls, shape: str, *params: Any) -> MF:
@@ -129,7 +102,3 @@ class MF:
         tail = (1,) * max(x.ndim - 1, 0)
         cols = [self.params[:, i].reshape((-1, *tail)) for i in range(self.params.shape[1])]
         return SHAPES[self.shape][0](x, *cols)
-
-    def scalar(self, x: float) -> float:
-        """Membership of one float (shared parameters only)."""
-        return _scalar(self.shape, x, self._first)

@@ -3,7 +3,11 @@
 Each FLC (fapf_core.fuzzy.pd): E = sat(K_e e), DE = sat(K_de de/dt) on [-1, 1], u = K_u FLC(E, DE),
 with e = v_ref - v for the velocity FLC and e = wrap(theta_ref - theta) for the azimuth FLC
 (de/dt by backward difference, 0 on the first step; as in the PID sibling).  u_r = u_v + u_theta,
-u_l = u_v - u_theta, each clipped to the robot's tau_max.
+u_l = u_v - u_theta, saturated at the robot's tau_max with the forward (braking) part first.
+
+Batch invariance: both FLCs use the toolkit's fast centroid with tables per distinct parameter
+set, so an episode's commands are bit-identical whatever else is in its batch (a PSO swarm
+evaluates its particles in one batch).  The FLCs are built at the first reset and kept.
 
 The 24 tunable parameters (our interpretation, paper-notes §6.2): per FLC the gains k_e, k_de,
 k_u and, for each of e, de, u, three numbers giving the label centres 0 < c1 < c2 < c3 <= 1:
@@ -13,12 +17,14 @@ sample all of them independently and every point is an ordered, valid set of MFs
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
 from fapf_core.fuzzy.inference import Mamdani
 from fapf_core.fuzzy.pd import centres_from_ratios, pd_flc
 from fapf_core.interfaces import Command, Context, Controller, Observation, Reference
-from fapf_core.mathutil import mix, wrap
+from fapf_core.mathutil import mix_saturated, wrap
 from fapf_core.params import Params, param
 
 FLCS = ("velocity", "azimuth")
@@ -95,29 +101,30 @@ class FuzzyController(Controller):
         centres = centres_from_ratios(c3, r2, r1)
         return centres[:1] if np.all(centres == centres[0]) else centres
 
+    @cached_property
+    def flcs(self) -> list[Mamdani]:
+        """Both FLCs, built once: the parameters are fixed and the fast tables fill as they run."""
+        return [self.build(role) for role in FLCS]
+
+    def _gains(self, k: str) -> np.ndarray:
+        return np.stack([getattr(self.p, f"{role}_k_{k}") for role in FLCS])  # (2, B)
+
     def reset(self, ctx: Context) -> None:
-        self.dt = ctx.dt
+        self.flcs  # noqa: B018 (build now, not in the first control step)
+        self.k_e, self.k_u = self._gains("e"), self._gains("u")
+        self.k_de_per_dt = self._gains("de") / ctx.dt
         self.limit = ctx.spec.tau_max
-        self.flcs = {role: self.build(role) for role in FLCS}
-        p = self.p
-        self.gains = {
-            role: [getattr(p, f"{role}_k_{k}") for k in ("e", "de", "u")] for role in FLCS
-        }
         self.previous: np.ndarray | None = None
 
     def control(self, ref: Reference, obs: Observation) -> Command:
         error = np.stack((ref.v - obs.velocity[:, 0], wrap(ref.theta - obs.pose[:, 2])))
         if self.previous is None:
-            rate = np.zeros_like(error)
+            change = np.zeros_like(error)
         else:
-            rate = (error - self.previous) / self.dt
-            rate[1] = wrap(error[1] - self.previous[1]) / self.dt
+            change = error - self.previous
+            change[1] = wrap(change[1])
         self.previous = error
-        u = [self._flc(role, error[i], rate[i]) for i, role in enumerate(FLCS)]
-        limit = self.limit[:, None]
-        return Command(np.clip(mix(u[0], u[1]), -limit, limit), "torque")
-
-    def _flc(self, role: str, e: np.ndarray, rate: np.ndarray) -> np.ndarray:
-        k_e, k_de, k_u = self.gains[role]
-        out = self.flcs[role](np.clip(k_e * e, -1, 1), np.clip(k_de * rate, -1, 1))
-        return np.asarray(k_u * out)
+        e = np.clip(self.k_e * error, -1.0, 1.0)
+        de = np.clip(self.k_de_per_dt * change, -1.0, 1.0)
+        u = [flc(e[i], de[i]) for i, flc in enumerate(self.flcs)]
+        return Command(mix_saturated(self.k_u[0] * u[0], self.k_u[1] * u[1], self.limit), "torque")
