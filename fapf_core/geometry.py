@@ -2,6 +2,8 @@
 
 Every static shape of a scenario is reduced to circles (N, 3) = (x, y, r) and segments
 (S, 4) = (x1, y1, x2, y2); polygons, walls and grid cells become their boundary segments.
+Rays are given by their direction cosines and sines (B, K), so that callers computing both
+(the IR sensors) pay for the trigonometry once.
 """
 
 from __future__ import annotations
@@ -11,52 +13,80 @@ import numpy as np
 Array = np.ndarray
 
 
-def cast_circles(origin: Array, direction: Array, circles: Array) -> Array:
-    """Distance along unit rays to the first circle hit, inf when missed.
+def circle_gaps(points: Array, circles: Array) -> tuple[Array, Array, Array]:
+    """Offsets point -> centre dx, dy (B, N) and signed surface distances (B, N) to circles."""
+    dx = circles[:, 0] - points[:, 0:1]
+    dy = circles[:, 1] - points[:, 1:2]
+    return dx, dy, np.hypot(dx, dy) - circles[:, 2]
 
-    origin (B, 2), direction (B, K, 2) -> (B, K); a ray starting inside a circle hits at 0.
+
+def cast_circles(
+    gaps: tuple[Array, Array, Array], cos: Array, sin: Array, radius: Array, max_range: Array
+) -> Array:
+    """Distance along rays (B, K) to the first circle hit, inf when missed or beyond max_range.
+
+    `gaps` come from circle_gaps; a ray starting inside a circle hits at 0.  Only the
+    (robot, circle) pairs whose surface is within max_range ((B,) or scalar) are cast: with a
+    short sensor most circles are far from most robots, and the per-ray work is done for the
+    near pairs alone.  Farther hits are reported as inf.
     """
-    if len(circles) == 0:
-        return np.full(direction.shape[:2], np.inf)
-    oc = circles[None, :, :2] - origin[:, None, :]  # (B, N, 2)
-    proj = np.einsum("bkd,bnd->bkn", direction, oc)  # (B, K, N)
-    dist2 = np.einsum("bnd,bnd->bn", oc, oc)[:, None, :]
-    r2 = (circles[:, 2] ** 2)[None, None, :]
-    disc = r2 - (dist2 - proj * proj)
+    hit = np.full(cos.shape, np.inf)
+    dx, dy, gap = gaps
+    b, n = np.nonzero(gap <= np.reshape(max_range, (-1, 1)))
+    if len(b) == 0:
+        return hit
+    ox, oy, c, s = dx[b, n, None], dy[b, n, None], cos[b], sin[b]  # (P, 1), (P, K)
+    proj = c * ox + s * oy  # distance along the ray to the centre's foot point
+    miss = c * oy - s * ox  # perpendicular distance of the centre from the ray
+    disc = radius[n, None] ** 2 - miss * miss
     root = np.sqrt(np.maximum(disc, 0.0))
-    near = proj - root
-    hit = np.where(dist2 <= r2, 0.0, np.where((disc >= 0) & (near >= 0), near, np.inf))
-    return hit.min(axis=2)
+    # the far crossing ahead means a hit; the near one behind means the ray starts inside
+    pair_hit = np.where((disc >= 0) & (proj + root >= 0), np.maximum(proj - root, 0.0), np.inf)
+    np.minimum.at(hit, b, pair_hit)
+    return hit
 
 
-def cast_segments(origin: Array, direction: Array, segments: Array) -> Array:
-    """Distance along unit rays to the first segment crossed, inf when missed: (B, K)."""
-    if len(segments) == 0:
-        return np.full(direction.shape[:2], np.inf)
-    a = segments[None, :, :2] - origin[:, None, :]  # (B, S, 2) from origin to segment start
-    s = segments[:, 2:] - segments[:, :2]  # (S, 2)
-    dx, dy = direction[..., 0:1], direction[..., 1:2]  # (B, K, 1)
-    denom = dx * s[None, None, :, 1] - dy * s[None, None, :, 0]  # d x s, (B, K, S)
-    ax, ay = a[:, None, :, 0], a[:, None, :, 1]
+def cast_segments(origin: Array, cos: Array, sin: Array, segments: Array) -> Array:
+    """Distance along rays (B, K) from origin (B, 2) to the first segment crossed, inf if none."""
+    ax = (segments[:, 0] - origin[:, 0:1])[:, None, :]  # (B, 1, S) origin -> segment start
+    ay = (segments[:, 1] - origin[:, 1:2])[:, None, :]
+    sx, sy = segments[:, 2] - segments[:, 0], segments[:, 3] - segments[:, 1]  # (S,)
+    dx, dy = cos[..., None], sin[..., None]  # (B, K, 1)
+    denom = dx * sy - dy * sx  # d x s, (B, K, S)
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = (ax * s[:, 1] - ay * s[:, 0]) / denom
+        t = (ax * sy - ay * sx) / denom
         u = (ax * dy - ay * dx) / denom
     ok = (t >= 0) & (u >= -1e-9) & (u <= 1 + 1e-9) & (denom != 0)  # shared corners hit
     return np.where(ok, t, np.inf).min(axis=2)
 
 
-def raycast(origin: Array, angles: Array, circles: Array, segments: Array) -> Array:
+def scan(
+    origin: Array, angles: Array, circles: Array, segments: Array, max_range: Array | float
+) -> tuple[Array, Array]:
+    """Ranges (B, K) along absolute angles from origins (B, 2), and the origins' clearance (B,).
+
+    One pass shares the circle distances between the rays and the clearance; ranges beyond
+    max_range ((B,) or scalar) may be reported as inf.
+    """
+    cos, sin = np.cos(angles), np.sin(angles)
+    gaps = circle_gaps(origin, circles)
+    ranges = cast_circles(gaps, cos, sin, circles[:, 2], np.asarray(max_range))
+    if len(segments):
+        ranges = np.minimum(ranges, cast_segments(origin, cos, sin, segments))
+    return ranges, _clearance(gaps, origin, segments)
+
+
+def raycast(
+    origin: Array, angles: Array, circles: Array, segments: Array, max_range: float = np.inf
+) -> Array:
     """Range to the first obstacle along rays at absolute angles (B, K) from origin (B, 2)."""
-    direction = np.stack((np.cos(angles), np.sin(angles)), axis=-1)
-    return np.minimum(
-        cast_circles(origin, direction, circles), cast_segments(origin, direction, segments)
-    )
+    return scan(origin, angles, circles, segments, max_range)[0]
 
 
 def circle_distances(points: Array, circles: Array) -> tuple[Array, Array]:
     """Signed surface distance (B, N) from points (B, 2) to circles, and the nearest points."""
     delta = points[:, None, :] - circles[None, :, :2]
-    norm = np.sqrt(np.einsum("bnd,bnd->bn", delta, delta))
+    norm = np.hypot(delta[..., 0], delta[..., 1])
     unit = delta / np.maximum(norm, 1e-12)[..., None]
     return norm - circles[None, :, 2], circles[None, :, :2] + unit * circles[None, :, 2:3]
 
@@ -65,22 +95,25 @@ def segment_distances(points: Array, segments: Array) -> tuple[Array, Array]:
     """Distance (B, S) from points (B, 2) to segments, and the nearest points (B, S, 2)."""
     start = segments[None, :, :2]
     s = segments[None, :, 2:] - start
-    length2 = np.maximum(np.einsum("bsd,bsd->bs", s, s), 1e-24)
+    length2 = np.maximum((s * s).sum(axis=2), 1e-24)
     rel = points[:, None, :] - start
-    u = np.clip(np.einsum("bsd,bsd->bs", rel, s) / length2, 0.0, 1.0)
+    u = np.clip((rel * s).sum(axis=2) / length2, 0.0, 1.0)
     nearest = start + u[..., None] * s
     delta = points[:, None, :] - nearest
-    return np.sqrt(np.einsum("bsd,bsd->bs", delta, delta)), nearest
+    return np.hypot(delta[..., 0], delta[..., 1]), nearest
 
 
 def clearance(points: Array, circles: Array, segments: Array) -> Array:
     """Distance (B,) from each point to the nearest obstacle surface (negative inside a circle)."""
-    best = np.full(len(points), np.inf)
-    if len(circles):
-        best = np.minimum(best, circle_distances(points, circles)[0].min(axis=1))
+    return _clearance(circle_gaps(points, circles), points, segments)
+
+
+def _clearance(gaps: tuple[Array, Array, Array], points: Array, segments: Array) -> Array:
+    """Clearance from precomputed circle gaps and the segments."""
+    clear = gaps[2].min(axis=1, initial=np.inf)
     if len(segments):
-        best = np.minimum(best, segment_distances(points, segments)[0].min(axis=1))
-    return best
+        clear = np.minimum(clear, segment_distances(points, segments)[0].min(axis=1))
+    return clear
 
 
 def point_in_polygons(points: Array, polygons: list[Array]) -> Array:

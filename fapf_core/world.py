@@ -98,6 +98,17 @@ class World:
     def clearance(self, points: Array, t: float) -> Array:
         """Signed distance (B,) from points to the nearest obstacle surface (< 0 inside)."""
         d = geometry.clearance(points, self.circles_at(t), self.segments)
+        return self._inside_negative(points, d)
+
+    def scan(
+        self, origin: Array, angles: Array, t: float, max_range: Array | float = np.inf
+    ) -> tuple[Array, Array]:
+        """raycast and clearance from the same origins in one pass (ranges past max_range: inf)."""
+        ranges, d = geometry.scan(origin, angles, self.circles_at(t), self.segments, max_range)
+        return ranges, self._inside_negative(origin, d)
+
+    def _inside_negative(self, points: Array, d: Array) -> Array:
+        """Make the clearance of points inside a polygon negative."""
         if self.polygons:
             d = np.where(geometry.point_in_polygons(points, self.polygons), -np.abs(d), d)
         return d

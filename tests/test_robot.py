@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from fapf_plugins.robots.sim import SimRobot
+from fapf_plugins.robots.sim import SimRobot, discretise
 
 from fapf_core.interfaces import Command
 from fapf_core.scenario import parse_scenario
@@ -135,3 +135,43 @@ def test_wrong_command_kind_is_refused():
     robot.reset(open_field(), DT)
     with pytest.raises(ValueError, match="needs torque commands"):
         robot.act(Command(np.zeros((1, 2)), "wheel_speed"))
+
+
+def expm_discretisation(p, dt):
+    """The reference: Ad, Bd from scipy's matrix exponential of the augmented continuous model."""
+    from scipy.linalg import expm
+
+    mass = p.mass + p.payload_mass
+    inertia = p.inertia + p.payload_mass * p.payload_radius**2
+    r, b, c, iw = p.wheel_radius, p.half_track, p.friction, p.wheel_inertia
+    mv, mw = mass * r**2 + 2 * iw, inertia * r**2 + 2 * b**2 * iw
+    ad, bd = [], []
+    for k in range(len(mass)):
+        m = np.zeros((5, 5))
+        m[0, 0], m[1, 1], m[2, 1] = -2 * c[k] / mv[k], -2 * c[k] * b[k] ** 2 / mw[k], 1.0
+        m[0, 3:] = r[k] / mv[k]
+        m[1, 3:] = np.array([1, -1]) * r[k] * b[k] / mw[k]
+        e = expm(m * dt)
+        ad.append(e[:3, :3])
+        bd.append(e[:3, 3:])
+    return np.array(ad), np.array(bd)
+
+
+@pytest.mark.parametrize("dt", [0.001, 0.05, 0.5])
+def test_closed_form_discretisation_equals_the_matrix_exponential(dt):
+    rng = np.random.default_rng(3)
+    params = [{}, {"preset": "rover5"}, {"payload_mass": 50.0}]
+    params += [
+        {
+            "friction": f,
+            "wheel_inertia": float(rng.uniform(0, 0.05)),
+            "mass": float(rng.uniform(1, 50)),
+            "inertia": float(rng.uniform(0.01, 5)),
+        }
+        for f in (1e-9, 1e-4, 0.01, 0.3, 2.0, 10.0)
+    ]
+    robot = SimRobot(params)
+    ad, bd = discretise(robot.p, dt)
+    ad_ref, bd_ref = expm_discretisation(robot.p, dt)
+    np.testing.assert_allclose(ad, ad_ref, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(bd, bd_ref, rtol=1e-12, atol=1e-15)

@@ -1,8 +1,9 @@
 """Simulated differential-drive robot: dynamic or kinematic model, IR sensors, encoders, odometry.
 
 Dynamic model (paper-notes 5.2): x = [v, omega, theta], u = [u_r, u_l] wheel torques,
-y = [v, theta], discretised exactly (zero-order hold, matrix exponential); the position follows
-the exact arc of the step's mean speed.  Kinematic model: commands are wheel speeds.  Planners
+y = [v, theta], discretised exactly (zero-order hold, in closed form: the speed and turning
+channels are decoupled first-order lags); the position follows the exact arc of the step's mean
+speed.  Kinematic model: commands are wheel speeds.  Planners
 and controllers see only the encoder odometry; the true pose is kept for metrics.
 """
 
@@ -12,7 +13,6 @@ from typing import Any, Literal
 
 import numpy as np
 from pydantic import model_validator
-from scipy.linalg import expm
 
 from fapf_core import noise
 from fapf_core.interfaces import Command, Context, Observation, Robot, RobotSpec, Truth
@@ -74,26 +74,58 @@ class SimParams(Params):
         return data
 
 
+#: Taylor terms of the lag integrals below SMALL_RATE * dt, where the closed forms cancel
+SMALL_RATE, TERMS = 0.05, 10
+SIGNS = np.array([1.0, -1.0])  # right/left wheel: forward plus/minus turning
+
+
+def lag_integrals(rate: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For x' = -rate x + u over one step: e^(-rate dt), phi = int_0^dt e^(-rate s) ds and
+    psi = int_0^dt phi(s) ds (the integral of x when x is an angle rate), each (B,).
+
+    phi = dt (1 - e^-z) / z and psi = dt^2 (z - 1 + e^-z) / z^2 with z = rate dt; for small z
+    (no friction: z = 0) their Taylor series, sum_k (-z)^k / (k+1)! and / (k+2)!, avoid 0/0.
+    """
+    z = rate * dt
+    small = z < SMALL_RATE
+    safe = np.where(small, 1.0, z)
+    powers = (-z[:, None]) ** np.arange(TERMS)
+    factorials = np.cumprod(np.arange(1.0, TERMS + 3))  # 1!, 2!, ...
+    phi = np.where(small, powers @ (1 / factorials[:TERMS]), -np.expm1(-safe) / safe)
+    psi = np.where(
+        small, powers @ (1 / factorials[1 : TERMS + 1]), (safe + np.expm1(-safe)) / safe**2
+    )
+    return np.exp(-z), dt * phi, dt * dt * psi
+
+
 def discretise(p: Any, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretisation (Ad (B,3,3), Bd (B,3,2)) of the linear model."""
+    """Exact zero-order-hold discretisation (Ad (B,3,3), Bd (B,3,2)) of the linear model.
+
+    M v' = -2c/r^2 v + (u_r + u_l)/r and J w' = -2c b^2/r^2 w + b (u_r - u_l)/r, with the wheel
+    inertia added to M and J as seen at the body; theta' = w.  Both channels are first-order
+    lags, so the matrix exponential has the closed form of lag_integrals.
+    """
     mass = p.mass + p.payload_mass
     inertia = p.inertia + p.payload_mass * p.payload_radius**2
     r, b, c, iw = p.wheel_radius, p.half_track, p.friction, p.wheel_inertia
     mv, mw = mass * r**2 + 2 * iw, inertia * r**2 + 2 * b**2 * iw
-    ad, bd = [], []
-    for k in range(len(mass)):
-        m = np.zeros((5, 5))
-        m[0, 0], m[1, 1], m[2, 1] = -2 * c[k] / mv[k], -2 * c[k] * b[k] ** 2 / mw[k], 1.0
-        m[0, 3:] = r[k] / mv[k]
-        m[1, 3:] = np.array([1, -1]) * r[k] * b[k] / mw[k]
-        e = expm(m * dt)
-        ad.append(e[:3, :3])
-        bd.append(e[:3, 3:])
-    return np.array(ad), np.array(bd)
+    decay_v, phi_v, _ = lag_integrals(2 * c / mv, dt)
+    decay_w, phi_w, psi_w = lag_integrals(2 * c * b**2 / mw, dt)
+    ad = np.zeros((len(mass), 3, 3))
+    ad[:, 0, 0], ad[:, 1, 1], ad[:, 2, 1], ad[:, 2, 2] = decay_v, decay_w, phi_w, 1.0
+    bd = np.zeros((len(mass), 3, 2))
+    bd[:, 0] = (r / mv * phi_v)[:, None]
+    bd[:, 1] = (r * b / mw * phi_w)[:, None] * SIGNS
+    bd[:, 2] = (r * b / mw * psi_w)[:, None] * SIGNS
+    return ad, bd
 
 
 class SimRobot(Robot):
-    """Differential drive with IR sensors, encoders and odometry, in a simulated world."""
+    """Differential drive with IR sensors, encoders and odometry, in a simulated world.
+
+    The world is scanned once per step, after moving: the same pass gives the IR ranges that
+    the next sense() returns and the clearance that truth() reports.
+    """
 
     name = "sim"
     summary = "Simulated differential drive: dynamic/kinematic model, 5 IR rays, encoders, odometry"
@@ -105,15 +137,16 @@ class SimRobot(Robot):
         if set(p.model.tolist()) != {self.model}:
             raise ValueError("sim: all episodes of one batch need the same 'model'")
         self.world, self.dt, self.t, self.step = World.from_scenario(scenario), dt, 0.0, 0
-        self.ad, self.bd = discretise(p, dt)
+        ad, bd = discretise(p, dt)
+        self.abd = np.concatenate((ad, bd), axis=2)  # x' = [Ad Bd] [x; u]
         self.pose = np.tile(np.asarray(scenario.start.pose, float), (n, 1))
-        self.state = np.zeros((n, 3))  # v, omega, theta
+        self.xu = np.zeros((n, 5))  # state v, omega, theta and the applied command
+        self.state, self.applied = self.xu[:, :3], self.xu[:, 3:]
         self.state[:, 2] = self.pose[:, 2]
         self.wheel_angle = np.zeros((n, 2))
         self.counts = np.zeros((n, 2))
         self.odom = self.pose.copy()
         self.measured = np.zeros((n, 2))
-        self.applied = np.zeros((n, 2))
         self.spec = RobotSpec(
             p.tau_max,
             p.v_max,
@@ -122,24 +155,52 @@ class SimRobot(Robot):
             p.footprint_radius,
             "torque" if self.model == "dynamic" else "wheel_speed",
         )
+        self._constants(p)
+        self._scan()
         return Context(world=self.world, spec=self.spec, dt=dt, batch=n)
+
+    def _constants(self, p: Any) -> None:
+        """Per-episode constants of the step, as (B, 1) or (B, 2) columns."""
+        limit = p.tau_max if self.model == "dynamic" else p.v_max / p.wheel_radius
+        self.u_max = limit[:, None]
+        self.ir_angles = p.ir_angles.astype(float)
+        self.ir_angles.flags.writeable = False  # shared by every observation
+        self.ir_low, self.ir_high = p.ir_min[:, None], p.ir_range[:, None]
+        self.foot = p.footprint_radius
+        self.max_range = p.ir_range + p.footprint_radius
+        self.noisy = bool(np.any(p.ir_noise_std > 0))
+        self.wheel_track = p.half_track[:, None] * SIGNS  # [b, -b]
+        self.counts_per_rad = (p.encoder_cpr / (2 * np.pi))[:, None]
+        self.metres_per_count = (2 * np.pi * p.wheel_radius * p.odometry_scale / p.encoder_cpr)[
+            :, None
+        ]
+        self.wheel_mix = np.column_stack((np.full(self.batch, 2.0), 2 * p.half_track))
+        self.filter_keep = p.velocity_filter[:, None]
+        self.filter_gain = (1 - p.velocity_filter)[:, None] / self.dt
+
+    def _scan(self) -> None:
+        """Ray cast and clearance at the current pose and time, for sense() and truth()."""
+        angles = self.pose[:, 2:3] + self.ir_angles
+        self.ranges, self.clearance = self.world.scan(
+            self.pose[:, :2], angles, self.t, self.max_range
+        )
 
     def sense(self) -> Observation:
         p = self.p
-        angles = self.pose[:, 2:3] + p.ir_angles
-        ranges = self.world.raycast(self.pose[:, :2], angles, self.t) - p.footprint_radius[:, None]
-        if np.any(p.ir_noise_std > 0):
-            ranges = ranges + p.ir_noise_std[:, None] * noise.gaussian(
-                self.seeds, self.step, angles.shape[1]
+        ranges = self.ranges - self.foot[:, None]
+        if self.noisy:
+            ranges += p.ir_noise_std[:, None] * noise.gaussian(
+                self.seeds, self.step, ranges.shape[1]
             )
-        ranges = np.clip(ranges, p.ir_min[:, None], p.ir_range[:, None])
-        goal = np.broadcast_to(self.world.goal_at(self.t), (self.batch, 2))
+        ranges = np.minimum(np.maximum(ranges, self.ir_low), self.ir_high)
+        goal = np.empty((self.batch, 2))
+        goal[:] = self.world.goal_at(self.t)
         return Observation(
             np.full(self.batch, self.t),
             self.odom.copy(),
             self.measured.copy(),
             ranges,
-            np.broadcast_to(p.ir_angles, ranges.shape),
+            self.ir_angles,
             p.ir_range,
             goal,
         )
@@ -149,52 +210,48 @@ class SimRobot(Robot):
             raise ValueError(
                 f"sim ({self.model} model) needs {self.spec.accepts} commands, got {command.kind}"
             )
-        p = self.p
+        u = np.minimum(np.maximum(command.values, -self.u_max), self.u_max, out=self.applied)
         if self.model == "dynamic":
-            u = np.clip(command.values, -p.tau_max[:, None], p.tau_max[:, None])
-            old = self.state
-            self.state = (self.ad @ old[:, :, None] + self.bd @ u[:, :, None])[:, :, 0]
-            v_mean = 0.5 * (old[:, 0] + self.state[:, 0])
-            turn = self.state[:, 2] - old[:, 2]
+            new = np.einsum("bij,bj->bi", self.abd, self.xu)
+            v_mean = 0.5 * (self.state[:, 0] + new[:, 0])
+            turn = new[:, 2] - self.state[:, 2]
+            self.state[:] = new
         else:
-            limit = (p.v_max / p.wheel_radius)[:, None]
-            u = np.clip(command.values, -limit, limit)
-            v_mean = 0.5 * p.wheel_radius * (u[:, 0] + u[:, 1])
-            turn = 0.5 * p.wheel_radius / p.half_track * (u[:, 0] - u[:, 1]) * self.dt
-            self.state = np.stack((v_mean, turn / self.dt, self.state[:, 2] + turn), axis=1)
-        self.applied = u
+            r = self.p.wheel_radius
+            v_mean = 0.5 * r * (u[:, 0] + u[:, 1])
+            turn = 0.5 * r / self.p.half_track * (u[:, 0] - u[:, 1]) * self.dt
+            self.state[:, 0], self.state[:, 1] = v_mean, turn / self.dt
+            self.state[:, 2] += turn
         self._move(v_mean, turn)
         self._odometry(v_mean, turn)
         self.t, self.step = self.t + self.dt, self.step + 1
+        self._scan()
 
     def _move(self, v_mean: np.ndarray, turn: np.ndarray) -> None:
-        """Exact arc for constant speed and turn rate over the step."""
-        mid = self.pose[:, 2] + 0.5 * turn
-        chord = v_mean * self.dt * np.sinc(turn / (2 * np.pi))
+        """Exact arc for constant speed and turn rate over the step: chord = v dt sinc(turn/2)."""
+        half = 0.5 * turn
+        mid = self.pose[:, 2] + half
+        sinc = np.divide(np.sin(half), half, out=np.ones_like(half), where=half != 0)
+        chord = v_mean * self.dt * sinc
         self.pose[:, 0] += chord * np.cos(mid)
         self.pose[:, 1] += chord * np.sin(mid)
-        self.pose[:, 2] = wrap(self.state[:, 2])
-        self.state[:, 2] = self.pose[:, 2]
+        self.pose[:, 2] = self.state[:, 2] = wrap(self.state[:, 2])
 
     def _odometry(self, v_mean: np.ndarray, turn: np.ndarray) -> None:
         """Encoder counts from the wheel rotation, then the odometry equations (notes 9.3)."""
-        p = self.p
-        along = v_mean * self.dt
-        self.wheel_angle += (
-            np.stack((along + p.half_track * turn, along - p.half_track * turn), axis=1)
-            / p.wheel_radius[:, None]
-        )
-        counts = np.floor(self.wheel_angle * (p.encoder_cpr / (2 * np.pi))[:, None])
+        along = (v_mean * self.dt)[:, None]
+        self.wheel_angle += (along + turn[:, None] * self.wheel_track) / self.p.wheel_radius[
+            :, None
+        ]
+        counts = np.floor(self.wheel_angle * self.counts_per_rad)
         dn, self.counts = counts - self.counts, counts
-        metres = dn * (2 * np.pi * p.wheel_radius * p.odometry_scale / p.encoder_cpr)[:, None]
-        du = metres.mean(axis=1)
-        dtheta = (metres[:, 0] - metres[:, 1]) / (2 * p.half_track)
-        self.odom[:, 2] = wrap(self.odom[:, 2] + dtheta)
-        self.odom[:, 0] += du * np.cos(self.odom[:, 2])
-        self.odom[:, 1] += du * np.sin(self.odom[:, 2])
-        a = p.velocity_filter[:, None]
-        self.measured = a * self.measured + (1 - a) * np.stack((du, dtheta), axis=1) / self.dt
+        metres = dn * self.metres_per_count
+        motion = (metres[:, :1] + metres[:, 1:] * SIGNS) / self.wheel_mix  # [du, dtheta]
+        self.odom[:, 2] = wrap(self.odom[:, 2] + motion[:, 1])
+        self.odom[:, 0] += motion[:, 0] * np.cos(self.odom[:, 2])
+        self.odom[:, 1] += motion[:, 0] * np.sin(self.odom[:, 2])
+        self.measured = self.filter_keep * self.measured + self.filter_gain * motion
 
     def truth(self) -> Truth:
-        clear = self.world.clearance(self.pose[:, :2], self.t) - self.p.footprint_radius
+        clear = self.clearance - self.foot
         return Truth(self.pose.copy(), clear < 0, clear)
