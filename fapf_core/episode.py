@@ -1,7 +1,7 @@
 """The closed loop: sense -> plan -> control -> act at a fixed period, for B episodes at once.
 
 An episode ends when the robot's true position is within the goal tolerance ("goal"), its
-footprint touches an obstacle ("collision"), it leaves the world bounds ("out_of_bounds"), its
+footprint touches an obstacle ("collision"), it leaves the world bounds ("out_of_bounds"),
 it has made no headway for `stall_time` ("stall": the local-minimum case, see
 fapf_core.stall), or at the scenario's time limit ("timeout").
 """

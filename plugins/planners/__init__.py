@@ -1,10 +1,11 @@
-"""Built-in planners: classical APF, modified (Ge-Cui) APF."""
+"""Built-in planners: classical APF, modified (Ge-Cui) APF, FAPF (modified APF + fuzzy avoidance)."""
 
 from fapf_core.hookspecs import hookimpl
 
 from .apf import ClassicalAPF, ModifiedAPF
+from .fapf import FAPF
 
 
 @hookimpl
 def fapf_planners() -> list[type]:
-    return [ClassicalAPF, ModifiedAPF]
+    return [ClassicalAPF, ModifiedAPF, FAPF]
