@@ -1,4 +1,4 @@
-"""Built-in planners: classical APF, modified (Ge-Cui) APF, FAPF (modified APF + fuzzy avoidance)."""
+"""Built-in planners: classical APF, modified (Ge-Cui) APF, FAPF (modified APF + fuzzy layer)."""
 
 from fapf_core.hookspecs import hookimpl
 

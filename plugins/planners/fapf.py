@@ -4,14 +4,15 @@ Modes per episode:
 
 - **APF**: the modified APF's heading and speed, unchanged, while no obstacle is critical.
 - **Avoid**: entered when the fuzzy collision risk is high, or when the APF is stuck near a
-  sensed obstacle (its force mostly cancelled, or pointing away from the goal).  The robot turns away from the
-  obstacle towards the more open side and keeps it on the other side: the fuzzy turn is a yaw
+  sensed obstacle (its force mostly cancelled, or pointing away from the goal).  The robot
+  turns away from the obstacle towards the more open side and keeps it on the other side: the
+  fuzzy turn is a yaw
   rate that moves a held reference heading, at the fuzzy speed (the paper's "the APF path is
   ignored; turn right: more speed on the left wheel").  A rate, not an offset from the current
   heading: an offset that moves with the heading would never let the azimuth loop damp the spin.
 - **Axis correction**: avoidance ends once the risk is low, the robot is `leave_margin` closer
-  to the goal than where it began, and no obstacle is sensed in the APF direction; the motion controllers then
-  bring heading and speed back to the APF's.  This progress condition is OUR addition [RECON]:
+  to the goal than where it began, and no obstacle is sensed in the APF direction; the motion
+  controllers then bring heading and speed back to the APF's.  This progress condition is OUR addition [RECON]:
   without a memory of where avoidance began, a reactive layer cannot leave a U-shaped trap.
 """
 
@@ -124,7 +125,7 @@ class FAPF(ModifiedAPF):
         return np.where(np.abs(left - right) > TIE, np.sign(left - right), side)
 
     def _clear(self, obs: Observation, apf_theta: np.ndarray) -> np.ndarray:
-        """No obstacle sensed within avoid_range by the rays within 45 degrees of the APF heading."""
+        """No obstacle within avoid_range on the rays within 45 degrees of the APF heading."""
         relative = np.abs(wrap(obs.pose[:, 2:3] + obs.ir_angles - apf_theta[:, None]))
         near = (obs.ir < self.p.avoid_range[:, None]) & (relative <= np.pi / 4 + 1e-9)
         facing = np.abs(wrap(apf_theta - obs.pose[:, 2])) <= np.pi / 2
