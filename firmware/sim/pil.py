@@ -54,6 +54,7 @@ class PilPlant:
         self.steps = 0
         self.drops: set[int] = set()
         self.boots = 0
+        self._unread = 0
         self._boot()
 
     def drop_link_after(self, step: int) -> None:
@@ -64,19 +65,30 @@ class PilPlant:
         return self.sim.truth()
 
     def advance(self, written: int) -> tuple[float, int]:
-        """One control period, after the host wrote `written` bytes to the port."""
+        """One control period, after the host wrote `written` bytes to the port; return dt and the
+        bytes the board sent that the host has not been told of yet."""
         if not 0 <= written <= MAX_INPUT:
             raise ValueError(f"pil: {written} host bytes in one period, at most {MAX_INPUT} fit")
-        sent = self.chip.run_chip(written * CYCLES_PER_BYTE + REACTION_CYCLES, written)
-        self._physics()
-        sent += self.chip.run_chip(self._period_end - self.chip.cycle)
-        self._period_end += self.period
-        self.steps += 1
+        sent, self._unread = self._unread + self._period(written), 0
         if self.steps in self.drops:
             self.chip.close()
             self._boot()
             return self.dt, 0  # the last period's bytes went down with the cable
         return self.dt, sent
+
+    def stall(self, periods: int) -> None:
+        """The host is busy elsewhere for `periods` control periods: the board runs on alone; what
+        it sends meanwhile is announced by the next `advance`."""
+        for _ in range(periods):
+            self._unread += self._period(0)
+
+    def _period(self, written: int) -> int:
+        sent = self.chip.run_chip(written * CYCLES_PER_BYTE + REACTION_CYCLES, written)
+        self._physics()
+        sent += self.chip.run_chip(self._period_end - self.chip.cycle)
+        self._period_end += self.period
+        self.steps += 1
+        return sent
 
     def close(self) -> None:
         self.chip.close()

@@ -35,6 +35,7 @@ from . import serial_link as sl
 from .sim import IR_ANGLES, PRESETS
 
 LINK_ERRORS = (serial.SerialException, OSError)
+RX_BUFFER = 64  # bytes: the board's UART receive buffer; never more than this in flight
 
 
 class SerialRobotError(FapfError):
@@ -125,6 +126,8 @@ class _Link:
         except LINK_ERRORS as exc:
             raise SerialRobotError(f"serial robot: cannot open {self.url!r}: {exc}") from None
         self.decoder = sl.FrameDecoder()
+        self.pending.clear()
+        self._written = 0
 
     def close(self) -> None:
         if self.port is not None:
@@ -317,16 +320,20 @@ class SerialRobot(Robot):
             counts_per_rev=c.encoder_cpr,
             **c.board_params,
         )
-        for key, value in values.items():
-            self._command(
-                sl.Msg.SET_PARAM, sl.set_param(sl.PARAM_INDEX[key], value), name=key, value=value
-            )
+        self._commands(
+            [
+                (sl.Msg.SET_PARAM, sl.set_param(sl.PARAM_INDEX[k], v), dict(name=k, value=v))
+                for k, v in values.items()
+            ]
+        )
         x, y, theta = pose
-        self._command(sl.Msg.SET_POSE, sl.set_pose(x, y, theta), x=x, y=y, theta=theta)
+        start: list[Any] = [
+            (sl.Msg.SET_POSE, sl.set_pose(x, y, theta), dict(x=x, y=y, theta=theta))
+        ]
         if self.mode == sl.Mode.ONBOARD:
             gx, gy = (float(v) for v in self.world.goal_at(0.0))
-            self._command(sl.Msg.SET_GOAL, sl.set_goal(gx, gy), x=gx, y=gy)
-        self._command(sl.Msg.START, sl.start(self.mode), mode=self.mode.name)
+            start.append((sl.Msg.SET_GOAL, sl.set_goal(gx, gy), dict(x=gx, y=gy)))
+        self._commands([*start, (sl.Msg.START, sl.start(self.mode), dict(mode=self.mode.name))])
         self._counts: tuple[int, int] | None = None
         self.link.wait("TELEMETRY after START", self._started, c.timeout)
         self._use(self.link.latest)  # type: ignore[arg-type]
@@ -358,23 +365,27 @@ class SerialRobot(Robot):
             return reply  # type: ignore[no-any-return]
         raise BoardTimeout(f"{last}; gave up after {c.hello_retries} HELLO attempts")
 
-    def _command(self, msg: sl.Msg, payload: bytes, **fields: Any) -> None:
-        """Send one command and wait for its ACK; BoardRefused names the NACK."""
-        seq = self.link.send(msg, payload, **fields)
-        reply = self.link.wait(
-            f"ACK of {msg.name} seq {seq}", lambda r: _answers(r, seq), self.cfg.timeout
+    def _commands(self, commands: list[tuple[sl.Msg, bytes, dict[str, Any]]]) -> None:
+        """Send commands, at most RX_BUFFER bytes in flight, and wait for each ACK; a NACK raises
+        BoardRefused naming the command."""
+        while commands:
+            size = np.cumsum([_wire_bound(payload) for _, payload, _ in commands])
+            n = max(1, int(np.sum(size <= RX_BUFFER)))
+            batch, commands = commands[:n], commands[n:]
+            seqs = [self.link.send(msg, payload, **fields) for msg, payload, fields in batch]
+            for seq, (msg, _, fields) in zip(seqs, batch, strict=True):
+                what = f"ACK of {msg.name} seq {seq}"
+                reply = self.link.wait(what, lambda r, s=seq: _answers(r, s), self.cfg.timeout)
+                if isinstance(reply, sl.NackReply):
+                    raise BoardRefused(self._refusal(msg, fields, reply))
+
+    def _refusal(self, msg: sl.Msg, fields: dict[str, Any], nack: sl.NackReply) -> str:
+        code = sl.Nack(nack.code).name if nack.code in set(sl.Nack) else str(nack.code)
+        hint = "; this firmware cannot run FAPF-FC on board yet, use mode='host'"
+        return (
+            f"serial robot on {self.cfg.port!r}: the board refused {msg.name} {fields}: NACK"
+            f" {code}, detail {nack.detail}{hint if code == 'UNSUPPORTED' else ''}"
         )
-        if isinstance(reply, sl.NackReply):
-            code = sl.Nack(reply.code).name if reply.code in iter(sl.Nack) else reply.code
-            hint = (
-                "; this firmware cannot run FAPF-FC on board yet, use mode='host'"
-                if code == "UNSUPPORTED"
-                else ""
-            )
-            raise BoardRefused(
-                f"serial robot on {self.cfg.port!r}: the board refused {msg.name}"
-                f" {fields}: NACK {code}, detail {reply.detail}{hint}"
-            )
 
     def _exchange(self, duty: np.ndarray) -> None:
         """One control period: command (or heartbeat), then the telemetry that confirms it."""
@@ -462,6 +473,12 @@ def _answers_hello(reply: Any) -> bool:
     return isinstance(reply, sl.HelloReply) or (
         isinstance(reply, sl.NackReply) and reply.type == sl.Msg.HELLO
     )
+
+
+def _wire_bound(payload: bytes) -> int:
+    """Most bytes a frame with this payload takes on the wire (COBS adds one per 254, plus 0x00)."""
+    raw = sl.HEADER_LEN + len(payload) + sl.CRC_LEN
+    return raw + raw // 254 + 2
 
 
 def _answers(reply: Any, seq: int) -> bool:
