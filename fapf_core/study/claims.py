@@ -17,6 +17,8 @@ PAYLOAD_TOLERANCE = (
     0.10  # relative change counted as "insignificant" (our reading; not the paper's)
 )
 PAYLOAD = "robot.payload_mass"
+#: the built-in scenarios of the paper's figures; other scenarios (benchmarks) are not judged
+PAPER_SCENARIOS = ("fig13a", "gnron", "ushape", "static_moving", "moving_target", "maze")
 
 
 @dataclass(frozen=True)
@@ -113,5 +115,6 @@ CHECKS: list[Callable[[pd.DataFrame], Verdict]] = [
 
 
 def check_claims(table: pd.DataFrame) -> list[Verdict]:
-    """Every claim's verdict for this table."""
+    """Every claim's verdict for this table (its rows on the paper's scenarios)."""
+    table = table[table["scenario"].isin(PAPER_SCENARIOS)]
     return [check(table) for check in CHECKS]

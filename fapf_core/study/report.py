@@ -19,13 +19,14 @@ import pandas as pd  # noqa: E402
 
 from ..plots import draw_world  # noqa: E402
 from ..world import World  # noqa: E402
-from .claims import check_claims  # noqa: E402
+from .claims import PAPER_SCENARIOS, check_claims  # noqa: E402
 from .expand import Study  # noqa: E402
 from .store import load_study, load_trajectories  # noqa: E402
 from .trial import Trial  # noqa: E402
 from .worker import BatchTask, _rollout  # noqa: E402
 
 PAPER_SCHEMES = {"APF-PID", "FAPF-PID", "FAPF-FC"}
+MAX_FIGURES = 12  # scenarios drawn; a 150-map benchmark gets its first few
 
 
 def varied_columns(study: Study) -> list[str]:
@@ -177,11 +178,19 @@ def write_report(study: Study, *, out: str | Path | None = None, rerun: bool = T
     lines += [markdown(_in_study_order(study, summary_table(table, by))), ""]
     for extra in _source_sections(study, table):
         lines += extra
-    if PAPER_SCHEMES & set(table["scheme"]):
+    paper_rows = table["scenario"].isin(PAPER_SCENARIOS)
+    if PAPER_SCHEMES & set(table.loc[paper_rows, "scheme"]):
         lines += _claims_section(table)
     lines += ["## Figures", ""]
-    for label, trials in representatives(study, table).items():
-        names = plot_scenario(label, trials, trajectories(study, root, trials, rerun), folder)
+    picks = list(representatives(study, table).items())
+    if len(picks) > MAX_FIGURES:
+        lines += [f"The first {MAX_FIGURES} of {len(picks)} scenarios.", ""]
+    for label, trials in picks[:MAX_FIGURES]:
+        traj = trajectories(study, root, trials, rerun)
+        if traj.empty:
+            lines += [f"### {label}", "", "No stored trajectories (re-run disabled).", ""]
+            continue
+        names = plot_scenario(label, trials, traj, folder)
         lines += [f"### {label}", "", *(f"![{label}]({n})" for n in names), ""]
     lines += ["Tuning convergence: this study has no tuning stage (see `fapf tune`).", ""]
     lines += _versions(table)
