@@ -40,7 +40,7 @@ def status_frame(study: Any, table: pd.DataFrame) -> pd.DataFrame:
     wanted = pd.DataFrame(
         {"trial_id": [t.trial_id for t in study.trials], "scheme": [t.scheme for t in study.trials]}
     )
-    status = table.set_index("trial_id")["status"] if len(table) else pd.Series(dtype=str)
+    status = table.set_index("trial_id")["status"] if len(table) else pd.Series(dtype=object)
     wanted["state"] = wanted["trial_id"].map(status).fillna("pending")
     counts = wanted.groupby(["scheme", "state"]).size().unstack(fill_value=0)
     for col in ("ok", "error", "timeout", "pending"):
