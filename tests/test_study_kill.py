@@ -1,0 +1,57 @@
+"""A study killed with SIGKILL mid-run resumes to exactly the rows of an uninterrupted run."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pyarrow.parquet as pq
+from test_study import comparable, write_study
+
+import fapf_core
+from fapf_core.study import load_study_file, run_study
+
+
+def _start(path: Path) -> subprocess.Popen:
+    exe = Path(sys.executable).with_name("fapf")
+    args = [str(exe), "study", "run", str(path), "--executor", "pool", "--workers", "2", "--quiet"]
+    return subprocess.Popen(
+        args, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+
+
+def _parts(folder: Path) -> list[Path]:
+    return sorted(folder.glob("part-*.parquet")) if folder.is_dir() else []
+
+
+def test_sigkill_then_resume_gives_the_uninterrupted_table(tmp_path):
+    path = write_study(tmp_path / "killed", max_batch=1)
+    trials_dir = tmp_path / "killed" / "results" / "mini" / "trials"
+    proc = _start(path)
+    deadline = time.monotonic() + 120
+    while len(_parts(trials_dir)) < 3 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)  # the runner and its pool workers, no cleanup at all
+    proc.wait(timeout=30)
+    assert proc.returncode == -signal.SIGKILL
+    (trials_dir / ".tmp-half-written.parquet").write_bytes(b"PAR1 truncated")  # as if mid-write
+    for part in _parts(trials_dir):
+        pq.read_table(part)  # every committed part is complete
+    partial = fapf_core.load_study(path)
+    assert 3 <= len(partial) < 16, "kill came too late to test a resume"
+
+    summary = run_study(load_study_file(path), executor="inprocess", progress=False)
+    assert summary.skipped == len(partial) and summary.ran == 16 - len(partial)
+    resumed = fapf_core.load_study(path)
+    assert resumed["trial_id"].is_unique and len(resumed) == 16
+
+    reference = write_study(tmp_path / "whole", max_batch=1)
+    run_study(load_study_file(reference), executor="inprocess", progress=False)
+    pd.testing.assert_frame_equal(comparable(resumed), comparable(fapf_core.load_study(reference)))
+    again = run_study(load_study_file(path), executor="inprocess", progress=False)
+    assert again.ran == 0 and again.skipped == 16
