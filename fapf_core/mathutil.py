@@ -14,18 +14,26 @@ def wrap(angle: Array | float) -> Array:
 
 def mix(u_forward: Array, u_turn: Array) -> Array:
     """Right/left wheel commands (B, 2) from a forward and a CCW turning component."""
-    return np.stack((u_forward + u_turn, u_forward - u_turn), axis=1)
+    out = np.empty((len(u_forward), 2))
+    np.add(u_forward, u_turn, out=out[:, 0])
+    np.subtract(u_forward, u_turn, out=out[:, 1])
+    return out
 
 
-def mix_saturated(u_forward: Array, u_turn: Array, limit: Array) -> Array:
-    """Wheel torques (B, 2) within +-limit that keep the forward (braking) part first.
+def saturate_forward_first(u_forward: Array, u_turn: Array, limit: Array) -> tuple[Array, Array]:
+    """Forward and turning parts (B,) whose mix stays within +-limit, the forward part first.
 
     Plain clipping of u_forward +- u_turn can cancel braking when turning saturates both
     wheels; here the turning part only gets the torque the forward part leaves free.
     """
-    forward = np.clip(u_forward, -limit, limit)
+    forward = np.minimum(np.maximum(u_forward, -limit), limit)
     spare = limit - np.abs(forward)
-    return mix(forward, np.clip(u_turn, -spare, spare))
+    return forward, np.minimum(np.maximum(u_turn, -spare), spare)
+
+
+def mix_saturated(u_forward: Array, u_turn: Array, limit: Array) -> Array:
+    """Wheel torques (B, 2) within +-limit that keep the forward (braking) part first."""
+    return mix(*saturate_forward_first(u_forward, u_turn, limit))
 
 
 def body_to_wheels(v: Array, omega: Array, wheel_radius: Array, half_track: Array) -> Array:

@@ -12,7 +12,7 @@ from typing import Literal
 import numpy as np
 
 from fapf_core.interfaces import Command, Context, Controller, Observation, Reference
-from fapf_core.mathutil import body_to_wheels, mix, mix_saturated, wrap
+from fapf_core.mathutil import body_to_wheels, mix, saturate_forward_first, wrap
 from fapf_core.params import Params, param
 
 
@@ -88,14 +88,18 @@ class PIDController(Controller):
         self.kp = np.stack((p.kp_velocity, p.kp_azimuth), axis=1)
         self.ki = np.stack((p.ki_velocity, p.ki_azimuth), axis=1)
         self.kd = np.stack((p.kd_velocity, p.kd_azimuth), axis=1)
+        self.bound = p.integral_limit[:, None]
 
     def control(self, ref: Reference, obs: Observation) -> Command:
-        error = np.stack((ref.v - obs.velocity[:, 0], wrap(ref.theta - obs.pose[:, 2])), axis=1)
+        error = np.empty((self.batch, 2))
+        np.subtract(ref.v, obs.velocity[:, 0], out=error[:, 0])
+        error[:, 1] = wrap(ref.theta - obs.pose[:, 2])
         if self.previous is None:
             d_error = np.zeros_like(error)
         else:
-            d_error = (error - self.previous) / self.dt
-            d_error[:, 1] = wrap(error[:, 1] - self.previous[:, 1]) / self.dt
+            d_error = error - self.previous
+            d_error[:, 1] = wrap(d_error[:, 1])
+            d_error /= self.dt
         self.previous = error
         trial = self.integral + error * self.dt
         u = self.kp * error + self.ki * trial + self.kd * d_error
@@ -104,13 +108,14 @@ class PIDController(Controller):
         return self._speeds(ref, u, trial)
 
     def _torques(self, u: np.ndarray, error: np.ndarray, trial: np.ndarray) -> Command:
-        limit = self.ctx.spec.tau_max
-        torque = mix_saturated(u[:, 0], u[:, 1], limit)
-        saturated = np.abs(mix(u[:, 0], u[:, 1]) - torque).max(axis=1, keepdims=True) > 1e-12
+        forward, turn = saturate_forward_first(u[:, 0], u[:, 1], self.ctx.spec.tau_max)
+        # the largest wheel-torque cut, max |(u_v - forward) +- (u_theta - turn)|
+        saturated = np.abs(u[:, 0] - forward) + np.abs(u[:, 1] - turn) > 1e-12
         # anti-windup: an integrator stops while the output is saturated in its direction
-        frozen = saturated & (np.sign(error) == np.sign(u))
+        # (error * u > 0; where the error is 0 the integrator does not move anyway)
+        frozen = saturated[:, None] & (error * u > 0)
         self._integrate(np.where(frozen, self.integral, trial))
-        return Command(torque, "torque")
+        return Command(mix(forward, turn), "torque")
 
     def _speeds(self, ref: Reference, u: np.ndarray, trial: np.ndarray) -> Command:
         spec = self.ctx.spec
@@ -118,8 +123,7 @@ class PIDController(Controller):
         limit = (spec.v_max / spec.wheel_radius)[:, None]
         frozen = (np.abs(wheels) > limit).any(axis=1, keepdims=True)
         self._integrate(np.where(frozen, self.integral, trial))
-        return Command(np.clip(wheels, -limit, limit), "wheel_speed")
+        return Command(np.minimum(np.maximum(wheels, -limit), limit), "wheel_speed")
 
     def _integrate(self, value: np.ndarray) -> None:
-        bound = self.p.integral_limit[:, None]
-        self.integral = np.clip(value, -bound, bound)
+        self.integral = np.minimum(np.maximum(value, -self.bound), self.bound)

@@ -12,7 +12,6 @@ from typing import Literal
 import numpy as np
 
 from fapf_core.interfaces import Context, Observation, Planner, Reference
-from fapf_core.mathutil import wrap
 from fapf_core.params import Params, param
 
 Array = np.ndarray
@@ -57,40 +56,45 @@ class PotentialField(Planner):
         if set(self.p.knowledge.tolist()) != {self.p.knowledge[0]}:
             raise ValueError(f"{self.name}: all episodes of one batch need the same 'knowledge'")
         self.use_map = self.p.knowledge[0] == "map"
-        self.nearest_only = (self.p.aggregate == "nearest")[:, None]
+        nearest = self.p.aggregate == "nearest"
+        self.nearest_only = nearest[:, None] if nearest.any() else None
+        self.d0 = self.p.d0[:, None]
 
     def plan(self, obs: Observation) -> Reference:
         to_goal = obs.goal - obs.pose[:, :2]
         d_goal = np.maximum(np.hypot(to_goal[:, 0], to_goal[:, 1]), 1e-9)
-        n_goal = to_goal / d_goal[:, None]
-        d_obs, n_away = self._obstacles(obs)  # (B, K), (B, K, 2)
-        d0 = self.p.d0[:, None]
-        near = d_obs < d0
-        keep = near & (~self.nearest_only | (d_obs == d_obs.min(axis=1, keepdims=True)))
-        d = np.maximum(d_obs, MIN_DISTANCE)
-        f_away, f_goal = self.repulsion(d, d0, d_goal[:, None])
+        d_obs, towards = self._obstacles(obs)  # (B, K), (B, K, 2)
+        keep = self._influential(d_obs)
+        f_away, f_goal = self.repulsion(np.maximum(d_obs, MIN_DISTANCE), self.d0, d_goal[:, None])
         f_away, f_goal = np.where(keep, f_away, 0.0), np.where(keep, f_goal, 0.0)
-        force = (
-            self.attraction(d_goal)[:, None] * n_goal
-            + np.einsum("bk,bkd->bd", f_away, n_away)
-            + f_goal.sum(axis=1)[:, None] * n_goal
-        )
+        # attraction and the goal-ward repulsion share the unit vector to_goal / d_goal
+        pull = (self.attraction(d_goal) + f_goal.sum(axis=1)) / d_goal
+        force = pull[:, None] * to_goal - (f_away[:, :, None] * towards).sum(axis=1)
         theta = np.arctan2(force[:, 1], force[:, 0])
         magnitude = np.hypot(force[:, 0], force[:, 1])
         speed = np.minimum(self.ctx.spec.v_max, self.p.speed_gain * magnitude)
-        speed = speed * np.maximum(np.cos(wrap(theta - obs.pose[:, 2])), 0.0)
+        speed *= np.maximum(np.cos(theta - obs.pose[:, 2]), 0.0)  # cos needs no angle wrap
         return Reference(speed, theta, {"force": magnitude, "obstacles": keep.sum(axis=1)})
 
     def _obstacles(self, obs: Observation) -> tuple[Array, Array]:
-        """Distances robot surface -> obstacle (B, K) and unit vectors obstacle -> robot."""
+        """Distances robot surface -> obstacle (B, K) and unit vectors robot -> obstacle."""
         if self.use_map:
             dist, nearest = self.ctx.world.nearest_obstacles(obs.pose[:, :2], float(obs.t[0]))
-            away = obs.pose[:, None, :2] - nearest
-            away /= np.maximum(np.linalg.norm(away, axis=2, keepdims=True), 1e-12)
-            return dist - self.ctx.spec.radius[:, None], away
+            towards = nearest - obs.pose[:, None, :2]
+            towards /= np.maximum(np.hypot(towards[..., 0], towards[..., 1]), 1e-12)[..., None]
+            return dist - self.ctx.spec.radius[:, None], towards
         angles = obs.pose[:, 2:3] + obs.ir_angles
-        seen = obs.ir < obs.ir_max[:, None]
-        return np.where(seen, obs.ir, np.inf), -np.stack((np.cos(angles), np.sin(angles)), axis=2)
+        towards = np.empty((*angles.shape, 2))
+        np.cos(angles, out=towards[..., 0])
+        np.sin(angles, out=towards[..., 1])
+        return np.where(obs.ir < obs.ir_max[:, None], obs.ir, np.inf), towards
+
+    def _influential(self, d_obs: Array) -> Array:
+        """Obstacle points within d0 (B, K): all of them, or the nearest for 'nearest' episodes."""
+        near = d_obs < self.d0
+        if self.nearest_only is not None:
+            near &= ~self.nearest_only | (d_obs == d_obs.min(axis=1, keepdims=True))
+        return near
 
     def attraction(self, d_goal: Array) -> Array:
         """Magnitude of the attractive force towards the goal, (B,)."""
@@ -129,4 +133,6 @@ class ModifiedAPF(PotentialField):
     def repulsion(self, d: Array, d0: Array, d_goal: Array) -> tuple[Array, Array]:
         eta, n = self.p.eta[:, None], self.p.n[:, None]
         gap = 1 / d - 1 / d0
-        return eta * gap * d_goal**n / d**2, 0.5 * n * eta * gap**2 * d_goal ** (n - 1)
+        push = eta * gap
+        goal_factor = d_goal ** (n - 1)
+        return push * (goal_factor * d_goal) / (d * d), (0.5 * n) * push * gap * goal_factor
