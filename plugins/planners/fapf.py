@@ -12,8 +12,9 @@ Modes per episode:
   heading: an offset that moves with the heading would never let the azimuth loop damp the spin.
 - **Axis correction**: avoidance ends once the risk is low, the robot is `leave_margin` closer
   to the goal than where it began, and no obstacle is sensed in the APF direction; the motion
-  controllers then bring heading and speed back to the APF's.  This progress condition is OUR addition [RECON]:
-  without a memory of where avoidance began, a reactive layer cannot leave a U-shaped trap.
+  controllers then bring heading and speed back to the APF's.  This progress condition is OUR
+  addition [RECON]: without a memory of where avoidance began, a reactive layer cannot leave a
+  U-shaped trap.
 """
 
 from __future__ import annotations
