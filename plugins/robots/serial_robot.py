@@ -6,10 +6,17 @@ one WHEEL_COMMAND (signed PWM duty, right first) and waits for the telemetry tha
 host sends goal, parameters and START(ONBOARD), then only heartbeats and logs telemetry (this
 firmware refuses ONBOARD with NACK UNSUPPORTED, reported as BoardRefused).
 
+Opening the port resets a Mega (DTR), so the host first waits up to `reset_wait` for the boot
+HELLO_REPLY, then says HELLO (with retries).  A dropped link (a pyserial or OS error) or a board
+that stops answering is reopened up to `reconnect_attempts` times; the new session resumes from the
+last odometry pose, so motion the board did not count while it was away (it reboots) is lost to
+odometry.  Every wait has a timeout; the error names the port, what timed out and the last frame.
+
 A real robot has no ground truth: `truth()` is the odometry pose, collided False and clearance
-NaN, unless a `truth_source` (an external tracker, or the PIL plant) is given.  Every frame sent
-and received is kept in `frames` (`frames_frame()` for a table keyed like the trajectory).
-Protocol: firmware/PROTOCOL.md.
+NaN, unless a `truth_source` (an external tracker, or the PIL plant) is given.  Every frame of the
+current episode is kept in `frames`; `frames_frame()` is that log as a table keyed like the
+trajectory.  With a `lockstep` (the emulated board, firmware/sim/pil.py) the board runs only while
+the host waits, and every time and timeout here is board time.  Protocol: firmware/PROTOCOL.md.
 """
 
 from __future__ import annotations
@@ -19,6 +26,7 @@ import json
 import time
 from collections import deque
 from collections.abc import Callable
+from functools import partial
 from typing import Any, ClassVar, Literal, Protocol
 
 import numpy as np
@@ -131,7 +139,7 @@ class _Link:
 
     def close(self) -> None:
         if self.port is not None:
-            with contextlib.suppress(LINK_ERRORS):
+            with contextlib.suppress(*LINK_ERRORS):
                 self.port.close()
             self.port = None
 
@@ -202,7 +210,7 @@ class _Link:
 
     def _describe_last(self) -> str:
         if self._last_rx is None:
-            return "none since the port was opened"
+            return "none yet"
         r = self._last_rx
         return f"{r['type']} seq {r['seq']} at {r['time_s']:.3f} s (now {self.clock:.3f} s)"
 
@@ -240,15 +248,21 @@ class SerialRobot(Robot):
         self.reconnects = 0  # link reopened after a drop or a silent board
         self.restarts = 0  # session restarted: the board's watchdog stopped it, or it rebooted
         self.unconfirmed = 0  # commands no telemetry confirmed within two periods
+        self._clock0: float | None = None  # link clock at the episode's first telemetry
+        self._counts: tuple[int, int] | None = None  # encoder counts of the last telemetry used
+        self._t_ms = 0
 
     @property
     def frames(self) -> list[dict[str, Any]]:
-        """Every frame sent and received: time_s, step, direction, type, seq, decoded fields."""
+        """Every frame of this episode: time_s (host clock), step, direction, type, seq, fields.
+
+        Step k holds the frames of `act` k: its command and the telemetry that becomes the
+        observation of step k + 1; step -1 is the session opened by `reset`."""
         return self.link.frames
 
     def frames_frame(self) -> pd.DataFrame:
-        """The frame log as a table keyed like the trajectory (episode 0, step; -1 = reset);
-        `fields` is JSON so that the table stores as Parquet."""
+        """The frame log as a table keyed like the trajectory (episode 0, step); `fields` is the
+        decoded payload as JSON, so that the table stores as Parquet."""
         rows = [{**r, "fields": json.dumps(r["fields"])} for r in self.frames]
         cols = ["time_s", "step", "direction", "type", "seq", "fields"]
         return pd.DataFrame(rows, columns=cols).assign(episode=0)[["episode", *cols]]
@@ -257,9 +271,13 @@ class SerialRobot(Robot):
     def reset(self, scenario: Any, dt: float) -> Context:
         c = self.cfg
         self.world, self.dt = World.from_scenario(scenario), dt
-        body = (c.tau_max, c.v_max, c.wheel_radius, c.half_track, c.footprint_radius)
-        self.spec = RobotSpec(*(np.array([v]) for v in body), accepts="torque")
-        self.link.step, self._clock0, self._velocity = -1, None, np.zeros(2)
+        tau, v, r, b, radius = (
+            np.array([x])
+            for x in (c.tau_max, c.v_max, c.wheel_radius, c.half_track, c.footprint_radius)
+        )
+        self.spec = RobotSpec(tau, v, r, b, radius, "torque")
+        self.link.step, self.link.frames = -1, []
+        self._clock0, self._velocity = None, np.zeros(2)
         self._session(tuple(scenario.start.pose))
         return Context(world=self.world, spec=self.spec, dt=dt, batch=1)
 
@@ -294,7 +312,7 @@ class SerialRobot(Robot):
     def close(self) -> None:
         """Stop the motors (best effort) and release the port."""
         if self.link.port is not None:
-            with contextlib.suppress(LINK_ERRORS):
+            with contextlib.suppress(*LINK_ERRORS):
                 self.link.send(sl.Msg.STOP)
         self.link.close()
 
@@ -334,7 +352,7 @@ class SerialRobot(Robot):
             gx, gy = (float(v) for v in self.world.goal_at(0.0))
             start.append((sl.Msg.SET_GOAL, sl.set_goal(gx, gy), dict(x=gx, y=gy)))
         self._commands([*start, (sl.Msg.START, sl.start(self.mode), dict(mode=self.mode.name))])
-        self._counts: tuple[int, int] | None = None
+        self._counts = None
         self.link.wait("TELEMETRY after START", self._started, c.timeout)
         self._use(self.link.latest)  # type: ignore[arg-type]
 
@@ -362,7 +380,7 @@ class SerialRobot(Robot):
                     f" version {version}, this host {sl.PROTOCOL_VERSION};"
                     " flash the firmware of this checkout"
                 )
-            return reply  # type: ignore[no-any-return]
+            return reply
         raise BoardTimeout(f"{last}; gave up after {c.hello_retries} HELLO attempts")
 
     def _commands(self, commands: list[tuple[sl.Msg, bytes, dict[str, Any]]]) -> None:
@@ -375,7 +393,7 @@ class SerialRobot(Robot):
             seqs = [self.link.send(msg, payload, **fields) for msg, payload, fields in batch]
             for seq, (msg, _, fields) in zip(seqs, batch, strict=True):
                 what = f"ACK of {msg.name} seq {seq}"
-                reply = self.link.wait(what, lambda r, s=seq: _answers(r, s), self.cfg.timeout)
+                reply = self.link.wait(what, partial(_answers, seq=seq), self.cfg.timeout)
                 if isinstance(reply, sl.NackReply):
                     raise BoardRefused(self._refusal(msg, fields, reply))
 
@@ -403,13 +421,8 @@ class SerialRobot(Robot):
             seen += isinstance(reply, sl.Telemetry)
             return isinstance(reply, sl.Telemetry) and (reply.last_rx_seq == seq or seen >= 2)
 
-        if (
-            self.link.wait(
-                f"TELEMETRY confirming seq {seq}", confirms, self.cfg.timeout
-            ).last_rx_seq
-            != seq
-        ):
-            self.unconfirmed += 1
+        confirmed = self.link.wait(f"TELEMETRY confirming seq {seq}", confirms, self.cfg.timeout)
+        self.unconfirmed += confirmed.last_rx_seq != seq
         tel = self.link.latest
         assert tel is not None
         if tel.flags & sl.Flag.ESTOP:

@@ -137,7 +137,8 @@ def test_host_slower_than_the_watchdog_gets_a_new_session(pil):
     robot.act(push)
     assert robot.restarts == 1
     robot.act(push)
-    assert robot._tel.mode == sl.Mode.HOST and robot._tel.pwm_right == round(255 / 1.87)
+    last = next(f["fields"] for f in reversed(robot.frames) if f["type"] == "TELEMETRY")
+    assert last["mode"] == sl.Mode.HOST and last["pwm_right"] == round(255 / 1.87)
     assert [f["type"] for f in robot.frames if f["direction"] == "tx"].count("HELLO") == 2
 
 
