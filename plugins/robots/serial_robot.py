@@ -2,9 +2,11 @@
 
 Host mode: planner and controller run here; the board is sensors and actuators.  Each `act` sends
 one WHEEL_COMMAND (signed PWM duty, right first) and waits for the telemetry that confirms it
-(its `last host seq`), so the loop runs at the board's 50 ms control period.  Onboard mode: the
-host sends goal, parameters and START(ONBOARD), then only heartbeats and logs telemetry (this
-firmware refuses ONBOARD with NACK UNSUPPORTED, reported as BoardRefused).
+(its `last host seq`), so the loop runs at the board's 50 ms control period and that command
+feeds the board's watchdog.  Torque commands become duty u / tau_max, wheel speeds
+omega * r / v_max (open loop: a DC motor's speed is about proportional to its duty).  Onboard
+mode: the host sends goal, parameters and START(ONBOARD), then a HEARTBEAT per period and logs
+telemetry (this firmware refuses ONBOARD with NACK UNSUPPORTED, raised as BoardRefused).
 
 Opening the port resets a Mega (DTR), so the host first waits up to `reset_wait` for the boot
 HELLO_REPLY, then says HELLO (with retries).  A dropped link (a pyserial or OS error) or a board
