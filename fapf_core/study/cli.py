@@ -41,7 +41,7 @@ def status_frame(study: Any, table: pd.DataFrame) -> pd.DataFrame:
         {"trial_id": [t.trial_id for t in study.trials], "scheme": [t.scheme for t in study.trials]}
     )
     status = table.set_index("trial_id")["status"] if len(table) else pd.Series(dtype=object)
-    wanted["state"] = wanted["trial_id"].map(status).fillna("pending")
+    wanted["state"] = wanted["trial_id"].map(status).astype(object).fillna("pending")
     counts = wanted.groupby(["scheme", "state"]).size().unstack(fill_value=0)
     for col in ("ok", "error", "timeout", "pending"):
         if col not in counts:

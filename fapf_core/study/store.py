@@ -33,12 +33,20 @@ def _parts(folder: Path) -> list[Path]:
     return sorted(folder.glob("part-*.parquet")) if folder.is_dir() else []
 
 
-def write_part(folder: Path, frame: pd.DataFrame, key: str) -> Path:
+def rows_table(rows: list[dict]) -> pa.Table:
+    """Rows (dicts, possibly with different keys) as one Arrow table; absent values are null."""
+    keys = list(dict.fromkeys(k for row in rows for k in row))
+    return pa.Table.from_pydict({k: [row.get(k) for row in rows] for k in keys})
+
+
+def write_part(folder: Path, frame: pd.DataFrame | pa.Table, key: str) -> Path:
     """Write `frame` atomically as folder/part-<hash of key>.parquet."""
     folder.mkdir(parents=True, exist_ok=True)
     name = f"part-{hashlib.sha256(key.encode()).hexdigest()[:20]}.parquet"
     tmp = folder / f".tmp-{uuid.uuid4().hex}.parquet"
-    table = pa.Table.from_pandas(frame, preserve_index=False)
+    table = (
+        frame if isinstance(frame, pa.Table) else pa.Table.from_pandas(frame, preserve_index=False)
+    )
     with open(tmp, "wb") as fh:
         pq.write_table(table, fh, compression="zstd")
         fh.flush()
@@ -67,12 +75,12 @@ class StudyStore:
             ids.update(pq.read_table(part, columns=["trial_id"]).column(0).to_pylist())
         return ids
 
-    def commit(self, rows: pd.DataFrame, trajectories: pd.DataFrame | None) -> None:
+    def commit(self, rows: list[dict], trajectories: pd.DataFrame | None) -> None:
         """Store one finished batch: trajectories first, then the rows that mark it done."""
-        key = ",".join(sorted(rows["trial_id"]))
+        key = ",".join(sorted(row["trial_id"] for row in rows))
         if trajectories is not None and len(trajectories):
             write_part(self.traj_dir, trajectories, key)
-        write_part(self.trials_dir, rows, key)
+        write_part(self.trials_dir, rows_table(rows), key)
 
 
 def _read(parts: Iterable[Path], columns: Sequence[str] | None = None, filters=None) -> pa.Table:
