@@ -27,8 +27,8 @@ def trapezoid_weights(grid: Array) -> tuple[Array, Array]:
 
 def from_moments(area: Array, moment: Array, width: float, default: float) -> Array:
     """Centroid moment / area, with `default` where the area is empty."""
-    fired = area > EMPTY * width
-    return np.where(fired, moment / np.where(fired, area, 1.0), default)
+    out = np.full(np.shape(area), float(default))
+    return np.divide(moment, area, out=out, where=area > EMPTY * width)
 
 
 def centroid(grid: Array, agg: Array, default: float) -> Array:

@@ -15,9 +15,10 @@ Output MFs may differ per batch item: each distinct set of output MFs is a *grou
 tables, and all tables sit in one packed array so that a whole batch is one `np.interp`.
 
 Batch invariance: an item's result must not depend on where its tables sit in the packed array.
-Levels and breakpoints are therefore rounded to multiples of QUANTUM (2^-30, about 1e-9 of the
-unit level range) and tables are offset by whole multiples of 2; every offset position is then
-exact in float64 and the interpolation sees the same differences wherever the table is.
+Levels and breakpoints are therefore rounded to whole multiples of 2^-30 (about 1e-9 of the
+unit level range) and counted in those units, and tables are 2^31 units apart; every position
+is then an integer below 2^51, exact in float64, and the interpolation sees the same
+differences wherever the table is.
 """
 
 from __future__ import annotations
@@ -26,32 +27,40 @@ import numpy as np
 
 Array = np.ndarray
 MAX_LABELS = 9
-QUANTUM = 2.0**-30
-SPAN = 2.0  # packed positions per table: levels lie in [0, 1]
-MAX_TABLES = 2**20  # keeps slot * SPAN + level exact: 21 + 30 bits < 53
+UNITS = 2.0**30  # positions per unit of level
+SPAN = 2.0 * UNITS  # positions per table: levels lie in [0, 1]
+MAX_TABLES = 2**20  # keeps every position exact: 20 + 31 bits < 53
 
 
-def _table(g: Array, w_a: Array, w_m: Array) -> tuple[Array, Array]:
-    """Breakpoints (levels) and values area + 1j*moment of sum_x w(x) min(level, g(x))."""
-    order = np.argsort(g, kind="stable")
-    v = g[order]
-    values = []
+def _tables(g: Array, w_a: Array, w_m: Array) -> tuple[Array, Array]:
+    """Per row of g (M, N): breakpoints in units (M, N + 2) and values area + 1j*moment of
+    sum_x w(x) min(level, g(x)); it is linear between consecutive sorted values of g."""
+    order = np.argsort(g, axis=1, kind="stable")
+    v = np.take_along_axis(g, order, axis=1)
+    zero, values = np.zeros((len(g), 1)), []
     for w in (w_a[order], w_m[order]):
-        below = np.concatenate(([0.0], np.cumsum(w * v)[:-1]))
-        tail = np.cumsum(w[::-1])[::-1]
-        values.append(np.concatenate(([0.0], below + v * tail, [float(w @ v)])))
-    xp = np.concatenate(([0.0], v, [max(1.0, float(v[-1]))]))
-    return xp, values[0] + 1j * values[1]
+        upto = np.cumsum(w * v, axis=1)  # left to right: the same order for every row
+        below = np.hstack((zero, upto[:, :-1]))
+        tail = np.cumsum(w[:, ::-1], axis=1)[:, ::-1]
+        values.append(np.hstack((zero, below + v * tail, upto[:, -1:])))
+    xp = np.hstack((zero, v, np.ones_like(zero)))  # memberships are at most 1
+    # in units; a positive value stays off 0, so that level 0 reads exactly 0 (nothing fired)
+    return np.maximum(np.rint(xp * UNITS), np.ceil(xp)), values[0] + 1j * values[1]
 
 
-def _increment(m_c: Array, cover: Array, w_a: Array, w_m: Array) -> tuple[Array, Array]:
-    """Table of what label c adds above a set whose MFs' maximum is `cover`, on quantised levels."""
-    xc, fc = _table(m_c, w_a, w_m)
-    xh, fh = _table(np.minimum(m_c, cover), w_a, w_m)
-    xp = np.unique(np.round(np.union1d(xc, xh) / QUANTUM) * QUANTUM)
-    fp = np.interp(xp, xc, fc.real) - np.interp(xp, xh, fh.real)
-    fp = fp + 1j * (np.interp(xp, xc, fc.imag) - np.interp(xp, xh, fh.imag))
-    return xp, fp
+def _increments(m_c: Array, cover: Array, w_a: Array, w_m: Array) -> tuple[Array, Array]:
+    """Per row: the table of what label c adds above a set whose MFs' maximum is `cover`.
+
+    Both tables are read at the union of their breakpoints (repeats are harmless to np.interp),
+    row by row in one call: rows SPAN apart, an exact shift, so a row's values never depend on
+    which other rows were built with it.
+    """
+    xc, fc = _tables(m_c, w_a, w_m)
+    xh, fh = _tables(np.minimum(m_c, cover), w_a, w_m)
+    xp = np.sort(np.hstack((xc, xh)), axis=1)
+    rows = SPAN * np.arange(len(xp))[:, None]
+    inc = np.interp(xp + rows, (xc + rows).ravel(), fc.ravel())
+    return xp, inc - np.interp(xp + rows, (xh + rows).ravel(), fh.ravel())
 
 
 class CentroidTables:
@@ -66,58 +75,61 @@ class CentroidTables:
         if k > MAX_LABELS:
             raise ValueError(f"fast centroid supports at most {MAX_LABELS} output labels, got {k}")
         self.k, self.w_a, self.w_m = k, w_a, w_m
-        self.mfs: list[Array] = []
-        self.offset_of = np.zeros((0, k << k))  # (group, key) -> packed position, -1 if unbuilt
-        self._xps: list[Array] = []
-        self._fps: list[Array] = []
+        self.mfs = np.zeros((0, k, len(w_a)))  # (G, K, N)
+        self.offset_of = np.zeros(0)  # group * (K << K) + key -> first position, -1 if unbuilt
         self.xp = self.fp = np.zeros(0)
+        self.tables = 0
 
     def add_groups(self, mf_grids: Array) -> None:
         """Register the output MFs (G, K, N) of G more groups."""
-        if mf_grids.ndim != 3 or mf_grids.shape[1] != self.k:
-            raise ValueError(f"expected (G, {self.k}, N) output MFs, got {mf_grids.shape}")
-        self.mfs.extend(mf_grids)
-        unbuilt = np.full((len(mf_grids), self.k << self.k), -1.0)
-        self.offset_of = np.vstack((self.offset_of, unbuilt))
+        if mf_grids.shape[1:] != self.mfs.shape[1:]:
+            raise ValueError(f"expected output MFs (G, {self.k}, N), got {mf_grids.shape}")
+        self.mfs = np.concatenate((self.mfs, mf_grids))
+        unbuilt = np.full(len(mf_grids) * (self.k << self.k), -1.0)
+        self.offset_of = np.concatenate((self.offset_of, unbuilt))
 
-    def _build(self, pairs: Array) -> None:
-        """Append the tables of new (group, key) pairs and repack (only while new ones appear)."""
-        if len(self._xps) + len(pairs) > MAX_TABLES:
+    def _build(self, keys: Array) -> None:
+        """Append the tables of new group keys (only while new label sets appear)."""
+        if self.tables + len(keys) > MAX_TABLES:
             raise ValueError(f"fast centroid: more than {MAX_TABLES} tables")
-        for group, key in pairs.tolist():
-            mf = self.mfs[group]
-            c, above = key >> self.k, key & ((1 << self.k) - 1)
-            bits = [i for i in range(self.k) if above >> i & 1]
-            cover = mf[bits].max(axis=0) if bits else np.zeros(mf.shape[1])
-            xp, fp = _increment(mf[c], cover, self.w_a, self.w_m)
-            self.offset_of[group, key] = SPAN * len(self._xps)
-            self._xps.append(xp)
-            self._fps.append(fp)
-        self.xp = np.concatenate([SPAN * i + xp for i, xp in enumerate(self._xps)])
-        self.fp = np.concatenate(self._fps)
+        group, key = np.divmod(keys, self.k << self.k)
+        label, above = key >> self.k, key & ((1 << self.k) - 1)
+        cover = np.zeros((len(keys), self.mfs.shape[2]))
+        for i in range(self.k):
+            on = (above >> i & 1).astype(bool)
+            cover[on] = np.maximum(cover[on], self.mfs[group[on], i])
+        xp, fp = _increments(self.mfs[group, label], cover, self.w_a, self.w_m)
+        start = SPAN * np.arange(self.tables, self.tables + len(keys))
+        self.offset_of[keys] = start
+        self.xp = np.concatenate((self.xp, (xp + start[:, None]).ravel()))
+        self.fp = np.concatenate((self.fp, fp.ravel()))
+        self.tables += len(keys)
 
     def moments(self, strengths: Array, group: Array) -> tuple[Array, Array]:
-        """Area and first moment (B,) for strengths (B, K) of items in groups (B,).
+        """Area and first moment (B,) for strengths (B, K) of items in groups (B,) or (1,).
 
         Only the labels that fired are looked up (as many columns as the item with the most);
         an unfired label adds exactly zero, so an item's sums do not depend on the others.
         """
-        n = int((strengths > 0).sum(axis=1).max(initial=0))
-        b = strengths.shape[0]
+        negated = -strengths
+        idx = np.argsort(negated, axis=1, kind="stable")
+        ranked = np.sort(negated, axis=1)  # minus the levels, strongest first
+        n = np.count_nonzero(ranked.min(axis=0))  # columns where some item has fired
         if n == 0:
-            return np.zeros(b), np.zeros(b)
-        idx = np.argsort(-strengths, axis=1, kind="stable")[:, :n]
-        level = np.take_along_axis(strengths, idx, axis=1)
+            zero = np.zeros(strengths.shape[0])
+            return zero, zero
+        idx = idx[:, :n]
         bits = np.left_shift(1, idx)
-        keys = (idx << self.k) + np.cumsum(bits, axis=1) - bits
-        offset = self.offset_of[group[:, None], keys]
+        keys = (idx << self.k) - bits
+        keys += np.add.accumulate(bits, axis=1)  # + the labels above: their bits
+        keys += group[:, None] * (self.k << self.k)
+        offset = self.offset_of.take(keys)
         if offset.min() < 0:
-            pairs = np.stack(np.broadcast_arrays(group[:, None], keys), axis=-1)[offset < 0]
-            self._build(np.unique(pairs, axis=0))
-            offset = self.offset_of[group[:, None], keys]
-        level = np.round(level / QUANTUM) * QUANTUM
-        fm = np.interp(offset + level, self.xp, self.fp)
-        total = fm[:, 0].copy()
-        for j in range(1, n):  # column by column: a fixed order of additions for every item
-            total += fm[:, j]
+            self._build(np.unique(keys[offset < 0]))
+            offset = self.offset_of.take(keys)
+        position = np.rint(ranked[:, :n] * -UNITS)
+        position += offset
+        fm = np.interp(position, self.xp, self.fp)
+        # accumulate adds left to right for every item; a sum's order may change with the layout
+        total = np.add.accumulate(fm, axis=1)[:, -1]
         return total.real, total.imag

@@ -64,12 +64,12 @@ class Variable:
 
     def fuzzify(self, x: Array, *, axis: int = -1) -> Array:
         """Memberships (B, L) of crisp values x (B,); axis=0 gives them label-major (L, B)."""
-        x = np.clip(np.asarray(x, dtype=float), self.lo, self.hi)
+        x = np.minimum(np.maximum(x, self.lo), self.hi)  # ufuncs: np.clip costs more per call
         if self._ramps is None:
             return self._direct(x, axis)
         a, rise, d, fall = self._ramps
         mu = np.minimum((x - a) / rise, (d - x) / fall)
-        np.clip(mu, 0.0, 1.0, out=mu)
+        np.minimum(np.maximum(mu, 0.0, out=mu), 1.0, out=mu)
         return mu if axis == 0 else mu.T
 
     def grid(self, n: int) -> Array:

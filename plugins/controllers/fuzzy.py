@@ -88,43 +88,45 @@ class FuzzyController(Controller):
     summary = "Two fuzzy PD controllers (velocity, azimuth), 24 tunable parameters, wheel torques"
     Params = FuzzyParams
 
-    def build(self, role: str) -> Mamdani:
-        """The FLC of one role; MFs are shared when the batch's MF parameters are all equal."""
-        centres = [self._centres(role, var) for var in VARIABLES]
+    @cached_property
+    def flc(self) -> Mamdani:
+        """Both FLCs as one of batch 2B, velocity items first: one evaluation per step.
+
+        They share the rule table and differ only in MF parameters, which the toolkit takes per
+        item.  Built once: the parameters are fixed and the fast tables fill as they run.
+        """
         steep, res = set(self.p.steepness.tolist()), set(self.p.resolution.tolist())
         if len(steep) != 1 or len(res) != 1:
             raise ValueError("fuzzy: 'steepness' and 'resolution' must be equal across the batch")
+        centres = [self._centres(var) for var in VARIABLES]
         return pd_flc(*centres, steepness=steep.pop(), resolution=int(res.pop()))
 
-    def _centres(self, role: str, var: str) -> np.ndarray:
-        c3, r2, r1 = (getattr(self.p, f"{role}_{var}_{k}") for k in ("c3", "r2", "r1"))
-        centres = centres_from_ratios(c3, r2, r1)
+    def _centres(self, var: str) -> np.ndarray:
+        """(2B, 3) label centres of `var`, or (1, 3) when every item and both FLCs agree."""
+        ratios = [(getattr(self.p, f"{r}_{var}_{k}") for k in ("c3", "r2", "r1")) for r in FLCS]
+        centres = np.concatenate([centres_from_ratios(*row) for row in ratios])
         return centres[:1] if np.all(centres == centres[0]) else centres
 
-    @cached_property
-    def flcs(self) -> list[Mamdani]:
-        """Both FLCs, built once: the parameters are fixed and the fast tables fill as they run."""
-        return [self.build(role) for role in FLCS]
-
     def _gains(self, k: str) -> np.ndarray:
-        return np.stack([getattr(self.p, f"{role}_k_{k}") for role in FLCS])  # (2, B)
+        return np.concatenate([getattr(self.p, f"{role}_k_{k}") for role in FLCS])  # (2B,)
 
     def reset(self, ctx: Context) -> None:
-        self.flcs  # noqa: B018 (build now, not in the first control step)
+        self.flc  # noqa: B018 (build now, not in the first control step)
         self.k_e, self.k_u = self._gains("e"), self._gains("u")
         self.k_de_per_dt = self._gains("de") / ctx.dt
         self.limit = ctx.spec.tau_max
         self.previous: np.ndarray | None = None
 
     def control(self, ref: Reference, obs: Observation) -> Command:
-        error = np.stack((ref.v - obs.velocity[:, 0], wrap(ref.theta - obs.pose[:, 2])))
+        # (2B,): velocity errors, then heading errors
+        error = np.concatenate((ref.v - obs.velocity[:, 0], wrap(ref.theta - obs.pose[:, 2])))
         if self.previous is None:
             change = np.zeros_like(error)
         else:
             change = error - self.previous
-            change[1] = wrap(change[1])
+            change[self.batch :] = wrap(change[self.batch :])
         self.previous = error
-        e = np.clip(self.k_e * error, -1.0, 1.0)
-        de = np.clip(self.k_de_per_dt * change, -1.0, 1.0)
-        u = [flc(e[i], de[i]) for i, flc in enumerate(self.flcs)]
-        return Command(mix_saturated(self.k_u[0] * u[0], self.k_u[1] * u[1], self.limit), "torque")
+        e = np.minimum(np.maximum(self.k_e * error, -1.0), 1.0)
+        de = np.minimum(np.maximum(self.k_de_per_dt * change, -1.0), 1.0)
+        u = self.k_u * self.flc(e, de)
+        return Command(mix_saturated(u[: self.batch], u[self.batch :], self.limit), "torque")
