@@ -9,6 +9,7 @@ from typing import Any
 
 from .errors import ConfigError, did_you_mean
 from .registry import get_registry
+from .tomlio import read_toml
 
 ROLES = ("robot", "planner", "controller")
 
@@ -46,12 +47,7 @@ def load_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
     tables (such as ``[provenance]``) are kept by the file but ignored here.
     """
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(str(path), "", "file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(str(path), "", f"not valid TOML: {exc}") from None
+    data = read_toml(path)
     out: dict[str, dict[str, Any]] = {}
     for role in ROLES:
         table = data.get(role)

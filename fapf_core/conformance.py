@@ -100,7 +100,7 @@ def _behaviour_problems(kind: str, cls: Any) -> list[str]:
 def check_plugin(kind: str, cls: Any) -> None:
     """Raise ConformanceError unless `cls` is a well-formed, deterministic, batch-safe plugin."""
     problems = _declaration_problems(kind, cls)
-    if not problems and kind in PARTNERS:
+    if not problems and kind in PARTNERS and not getattr(cls, "requires_hardware", False):
         problems = _behaviour_problems(kind, cls)
     if problems:
         raise ConformanceError(f"{kind} {getattr(cls, 'name', cls)!r}: " + "; ".join(problems))

@@ -155,6 +155,9 @@ class Robot(BatchPlugin):
     """A simulated or physical robot stepping B episodes of one scenario."""
 
     kind: ClassVar[str] = "robot"
+    #: True for a robot that needs a board or a port: the conformance check then tests only its
+    #: declaration (its behaviour is tested through the emulated board, tests/firmware)
+    requires_hardware: ClassVar[bool] = False
 
     @abstractmethod
     def reset(self, scenario: Any, dt: float) -> Context:
@@ -174,6 +177,11 @@ class Robot(BatchPlugin):
 
     def close(self) -> None:  # noqa: B027 - optional hook, most robots hold no resources
         """Release hardware or processes; the default holds none."""
+
+    def episode_log(self) -> Any:
+        """Extra per-episode records (a DataFrame keyed by episode and step, such as the serial
+        frames of a physical trial), or None; kept on the EpisodeResult as `robot_log`."""
+        return None
 
 
 @dataclass

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import tomllib
 from importlib import resources
 from pathlib import Path as FilePath
 from typing import Annotated, Literal
@@ -11,6 +10,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from .errors import ConfigError, did_you_mean
+from .tomlio import read_toml
 
 Point = tuple[float, float]
 Positive = Annotated[float, Field(gt=0)]
@@ -156,13 +156,7 @@ def scenario_path(ref: str) -> FilePath:
 def load_scenario(ref: str | FilePath) -> Scenario:
     """Read and validate a scenario TOML file (or a built-in scenario by name)."""
     path = scenario_path(str(ref))
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(str(path), "", "file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(str(path), "", f"not valid TOML: {exc}") from None
-    return parse_scenario(data, str(path))
+    return parse_scenario(read_toml(path), str(path))
 
 
 def wall_polygon(wall: Wall) -> np.ndarray | None:

@@ -16,7 +16,7 @@ odometry.  Every wait has a timeout; the error names the port, what timed out an
 
 A real robot has no ground truth: `truth()` is the odometry pose, collided False and clearance
 NaN, unless a `truth_source` (an external tracker, or the PIL plant) is given.  Every frame of the
-current episode is kept in `frames`; `frames_frame()` is that log as a table keyed like the
+current episode is kept in `frames`; `episode_log()` is that log as a table keyed like the
 trajectory.  With a `lockstep` (the emulated board, firmware/sim/pil.py) the board runs only while
 the host waits, and every time and timeout here is board time.  Protocol: firmware/PROTOCOL.md.
 """
@@ -262,7 +262,7 @@ class SerialRobot(Robot):
         observation of step k + 1; step -1 is the session opened by `reset`."""
         return self.link.frames
 
-    def frames_frame(self) -> pd.DataFrame:
+    def episode_log(self) -> pd.DataFrame:
         """The frame log as a table keyed like the trajectory (episode 0, step); `fields` is the
         decoded payload as JSON, so that the table stores as Parquet."""
         rows = [{**r, "fields": json.dumps(r["fields"])} for r in self.frames]

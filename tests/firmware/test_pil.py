@@ -76,7 +76,7 @@ def test_host_mode_episode_of_a_paper_scenario_reaches_the_goal(pil):
     for key in ("v_ref", "theta_ref", "command", "odom", "ir"):
         assert np.all(np.isfinite(result.trajectory[key])), key
     steps = int(result.end_step[0])
-    frames = robot.frames_frame()
+    frames = robot.episode_log()
     commands = frames[frames.type == "WHEEL_COMMAND"]
     assert len(commands) == steps and robot.unconfirmed == 0 and robot.reconnects == 0
     first = json.loads(commands.fields.iloc[0])
@@ -93,7 +93,7 @@ def test_same_episode_twice_gives_identical_trajectories_and_frames(pil):
     runs = []
     for _ in range(2):
         plant, robot = pil(scenario)
-        runs.append((episode(scenario, robot), robot.frames_frame()))
+        runs.append((episode(scenario, robot), robot.episode_log()))
     (a, frames_a), (b, frames_b) = runs
     assert a.end_step[0] == b.end_step[0] == 120
     for key in ("pose", "odom", "command", "ir", "velocity"):
@@ -107,7 +107,7 @@ def test_reconnects_after_the_link_drops_and_drives_on(pil):
     plant.drop_link_after(100)  # mid-course, while turning at about 0.3 m/s
     result = episode(scenario, robot)
     assert plant.boots == 2 and robot.reconnects == 1
-    frames = robot.frames_frame()
+    frames = robot.episode_log()
     boot = frames[(frames.type == "HELLO_REPLY") & (frames.step >= 0)].index[0]  # the new board
     dropped_at = frames.step[boot]
     after = frames[frames.index > boot]
