@@ -48,6 +48,21 @@ def test_mf_params_per_batch_item():
         MF.make("bell", 1, 2, 3)
 
 
+def test_ramps_equal_the_membership_functions():
+    """The all-labels-at-once ramps give exactly trimf/trapmf, shoulders and clipping included."""
+    rng = np.random.default_rng(4)
+    var = pd_flc(*[_random_centres(rng, 5)] * 3).inputs[0]
+    assert var.ramps is not None
+    x = rng.uniform(-1.5, 1.5, 5)  # beyond the universe too: clipped to [-1, 1]
+    direct = np.stack([mf(np.clip(x, -1, 1)) for mf in var.terms.values()], axis=1)
+    assert np.array_equal(var.fuzzify(x), direct)
+    step = Variable(
+        "s", -1, 1, {"lo": MF.make("trap", -1, -1, 0, 0), "hi": MF.make("trap", 0, 0, 1, 1)}
+    )
+    assert step.ramps is None  # a step inside the universe: evaluated by the MFs themselves
+    assert np.array_equal(step.fuzzify(np.array([-0.5, 0.0, 0.5])), [[1, 0], [1, 1], [0, 1]])
+
+
 def test_defuzzifiers_on_hand_computable_sets():
     grid = np.linspace(0.0, 4.0, 401)
     box = ((grid >= 1.0) & (grid <= 3.0)).astype(float)[None, :]

@@ -66,27 +66,20 @@ def _increments(m_c: Array, cover: Array, w_a: Array, w_m: Array) -> tuple[Array
 class CentroidTables:
     """Area and moment of the aggregated output set from label strengths, for groups of MFs.
 
-    `add_groups(mf_grids)` registers sets of K output MFs sampled on the grid (G, K, N); group g
-    is the g-th set registered.  Tables are built lazily, the first time a (group, label, labels
-    above) triple is needed, and packed into one array.
+    `mf_grids` (G, K, N) are G sets of K output MFs sampled on the grid and `group` (P,) says
+    which set each item uses (P = 1: one set for the whole batch).  Tables are built lazily,
+    the first time a (group, label, labels above) triple is needed, and packed into one array.
     """
 
-    def __init__(self, k: int, w_a: Array, w_m: Array) -> None:
+    def __init__(self, mf_grids: Array, group: Array, w_a: Array, w_m: Array) -> None:
+        g, k, _ = mf_grids.shape
         if k > MAX_LABELS:
             raise ValueError(f"fast centroid supports at most {MAX_LABELS} output labels, got {k}")
-        self.k, self.w_a, self.w_m = k, w_a, w_m
-        self.mfs = np.zeros((0, k, len(w_a)))  # (G, K, N)
-        self.offset_of = np.zeros(0)  # group * (K << K) + key -> first position, -1 if unbuilt
+        self.k, self.mfs, self.w_a, self.w_m = k, mf_grids, w_a, w_m
+        self.base = group[:, None] * (k << k)  # (P, 1): first key of each item's group
+        self.offset_of = np.full(g * (k << k), -1.0)  # key -> first position, -1 if unbuilt
         self.xp = self.fp = np.zeros(0)
         self.tables = 0
-
-    def add_groups(self, mf_grids: Array) -> None:
-        """Register the output MFs (G, K, N) of G more groups."""
-        if mf_grids.shape[1:] != self.mfs.shape[1:]:
-            raise ValueError(f"expected output MFs (G, {self.k}, N), got {mf_grids.shape}")
-        self.mfs = np.concatenate((self.mfs, mf_grids))
-        unbuilt = np.full(len(mf_grids) * (self.k << self.k), -1.0)
-        self.offset_of = np.concatenate((self.offset_of, unbuilt))
 
     def _build(self, keys: Array) -> None:
         """Append the tables of new group keys (only while new label sets appear)."""
@@ -105,8 +98,8 @@ class CentroidTables:
         self.fp = np.concatenate((self.fp, fp.ravel()))
         self.tables += len(keys)
 
-    def moments(self, strengths: Array, group: Array) -> tuple[Array, Array]:
-        """Area and first moment (B,) for strengths (B, K) of items in groups (B,) or (1,).
+    def moments(self, strengths: Array) -> tuple[Array, Array]:
+        """Area and first moment (B,) for strengths (B, K).
 
         Only the labels that fired are looked up (as many columns as the item with the most);
         an unfired label adds exactly zero, so an item's sums do not depend on the others.
@@ -122,7 +115,7 @@ class CentroidTables:
         bits = np.left_shift(1, idx)
         keys = (idx << self.k) - bits
         keys += np.add.accumulate(bits, axis=1)  # + the labels above: their bits
-        keys += group[:, None] * (self.k << self.k)
+        keys += self.base
         offset = self.offset_of.take(keys)
         if offset.min() < 0:
             self._build(np.unique(keys[offset < 0]))

@@ -24,7 +24,7 @@ import numpy as np
 from .defuzz import GRID_METHODS, METHODS, from_moments, trapezoid_weights, weighted_average
 from .fast import MAX_LABELS, CentroidTables
 from .rules import RuleBase
-from .variables import Variable
+from .variables import Ramps, Variable
 
 Array = np.ndarray
 Path = Literal["auto", "general", "fast"]
@@ -60,18 +60,23 @@ class Mamdani:
         order = np.argsort(rules.consequents, kind="stable")
         self._inverse = np.argsort(order)
         self._antecedents = [rules.antecedents[order, j] for j in range(len(self.inputs))]
+        ramps = [v.ramps for v in self.inputs if v.ramps is not None]
+        self._ramps = Ramps.join(ramps) if len(ramps) == len(self.inputs) else None
+        if self._ramps is not None:  # label numbers across all inputs
+            sizes = [len(v.labels) for v in self.inputs]
+            self._input_of_label = np.repeat(np.arange(len(sizes)), sizes)
+            starts = np.cumsum([0, *sizes[:-1]])
+            self._antecedents = [a + n for a, n in zip(self._antecedents, starts, strict=True)]
         self._present, self._starts = np.unique(rules.consequents[order], return_index=True)
         self._fast: CentroidTables | None = None
         if defuzz == "centroid" and len(output.labels) <= MAX_LABELS:
-            self._fast, self._group = self._centroid_tables()
+            self._fast = self._centroid_tables()
 
-    def _centroid_tables(self) -> tuple[CentroidTables, Array]:
-        """Tables for each distinct set of output MF parameters, and each item's group (P,)."""
+    def _centroid_tables(self) -> CentroidTables:
+        """Tables for each distinct set of output MF parameters."""
         params = np.concatenate([mf.params for mf in self.output.terms.values()], axis=1)
         _, first, group = np.unique(params, axis=0, return_index=True, return_inverse=True)
-        tables = CentroidTables(len(self.output.labels), self.w_area, self.w_moment)
-        tables.add_groups(self.out_mf[first])
-        return tables, group.reshape(-1)
+        return CentroidTables(self.out_mf[first], group.reshape(-1), self.w_area, self.w_moment)
 
     def memberships(self, *x: Array) -> list[Array]:
         """One (B, L_j) membership array per input."""
@@ -87,14 +92,17 @@ class Mamdani:
         """Firing strengths label-major (R, B), rules sorted by consequent (fast, contiguous)."""
         if len(x) != len(self.inputs):
             raise ValueError(f"expected {len(self.inputs)} inputs, got {len(x)}")
-        alpha = None
-        for var, xi, ante in zip(self.inputs, x, self._antecedents, strict=True):
-            term = var.fuzzify(xi, axis=0)[ante]
-            if alpha is None:
-                alpha = term
-            else:
-                alpha = np.minimum(alpha, term) if self.and_op == "min" else alpha * term
-        assert alpha is not None
+        if self._ramps is not None:  # every input's labels in one evaluation
+            mu = self._ramps(np.array(x, dtype=float).take(self._input_of_label, axis=0))
+            terms = [mu.take(ante, axis=0) for ante in self._antecedents]
+        else:
+            terms = [
+                var.fuzzify(xi, axis=0).take(ante, axis=0)
+                for var, xi, ante in zip(self.inputs, x, self._antecedents, strict=True)
+            ]
+        alpha = terms[0]
+        for term in terms[1:]:
+            alpha = np.minimum(alpha, term) if self.and_op == "min" else alpha * term
         return alpha
 
     def strengths(self, *x: Array) -> Array:
@@ -114,7 +122,7 @@ class Mamdani:
     def __call__(self, *x: Array, path: Path = "auto") -> Array:
         """Crisp output (B,) for inputs (B,) each."""
         if self._fast is not None and path != "general":
-            area, moment = self._fast.moments(self.strengths(*x), self._group)
+            area, moment = self._fast.moments(self.strengths(*x))
             return from_moments(area, moment, self._width, self.default)
         if path == "fast":
             raise ValueError("no fast path: needs the centroid and at most 9 output labels")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -12,20 +12,50 @@ Array = np.ndarray
 
 
 @dataclass(frozen=True)
+class Ramps:
+    """Triangles and trapezoids label-major, (L, P) each: mu = clip(min((x - a) / rise,
+    (d - x) / fall), 0, 1) at x clipped to [lo, hi], the arithmetic of trimf/trapmf.
+
+    Every item's memberships come from its own parameters alone, whatever the batch holds.
+    """
+
+    lo: Array
+    hi: Array
+    a: Array
+    rise: Array
+    d: Array
+    fall: Array
+
+    def __call__(self, x: Array) -> Array:
+        """Memberships (L, B) of x (B,), or of x (L, B) holding each label's input."""
+        x = np.minimum(np.maximum(x, self.lo), self.hi)  # ufuncs: np.clip costs more per call
+        mu = np.minimum((x - self.a) / self.rise, (self.d - x) / self.fall)
+        return np.minimum(np.maximum(mu, 0.0, out=mu), 1.0, out=mu)
+
+    @classmethod
+    def join(cls, parts: list[Ramps]) -> Ramps:
+        """The labels of several variables in one (same P, or P = 1 broadcast)."""
+        p = max(part.a.shape[1] for part in parts)
+
+        def joined(name: str) -> Array:
+            return np.concatenate([np.broadcast_to(getattr(r, name), (len(r.a), p)) for r in parts])
+
+        return cls(*(joined(f.name) for f in fields(cls)))
+
+
+@dataclass(frozen=True)
 class Variable:
     """Labels in order (NB ... PB); inputs outside [lo, hi] are clipped to the universe.
 
     When every MF is a triangle or trapezoid (shared or per item) without a step inside the
-    universe, all labels are fuzzified at once from their ramps: min((x - a)/(b - a),
-    (d - x)/(d - c)) clipped to [0, 1], the same arithmetic as trimf/trapmf.  Each item's
-    memberships are then computed from its own parameters alone, whatever the batch holds.
+    universe, all labels are fuzzified at once from their `ramps`.
     """
 
     name: str
     lo: float
     hi: float
     terms: dict[str, MF]
-    _ramps: tuple[Array, Array, Array, Array] | None = field(init=False, repr=False, compare=False)
+    ramps: Ramps | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not self.lo < self.hi:
@@ -33,10 +63,10 @@ class Variable:
         sizes = {mf.batch for mf in self.terms.values()} - {1}
         if len(sizes) > 1:
             raise ValueError(f"variable {self.name!r}: MF batch sizes differ: {sorted(sizes)}")
-        object.__setattr__(self, "_ramps", self._linear_ramps())
+        object.__setattr__(self, "ramps", self._linear_ramps())
 
-    def _linear_ramps(self) -> tuple[Array, Array, Array, Array] | None:
-        """(a, b - a, d, d - c) label-major (L, P); a shoulder at an edge never leaves 1."""
+    def _linear_ramps(self) -> Ramps | None:
+        """The labels as ramps; a shoulder at an edge of the universe never leaves 1."""
         mfs = list(self.terms.values())
         if any(mf.shape not in ("tri", "trap") for mf in mfs):
             return None
@@ -48,7 +78,8 @@ class Variable:
         # a vertical edge at or beyond the universe: a ramp that is >= 1 on all of [lo, hi]
         a = np.where(rise > 0, a, self.lo - 1.0)
         d = np.where(fall > 0, d, self.hi + 1.0)
-        return a, np.where(rise > 0, rise, 1.0), d, np.where(fall > 0, fall, 1.0)
+        lo, hi = np.full((len(mfs), 1), self.lo), np.full((len(mfs), 1), self.hi)
+        return Ramps(lo, hi, a, np.where(rise > 0, rise, 1.0), d, np.where(fall > 0, fall, 1.0))
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -64,12 +95,9 @@ class Variable:
 
     def fuzzify(self, x: Array, *, axis: int = -1) -> Array:
         """Memberships (B, L) of crisp values x (B,); axis=0 gives them label-major (L, B)."""
-        x = np.minimum(np.maximum(x, self.lo), self.hi)  # ufuncs: np.clip costs more per call
-        if self._ramps is None:
-            return self._direct(x, axis)
-        a, rise, d, fall = self._ramps
-        mu = np.minimum((x - a) / rise, (d - x) / fall)
-        np.minimum(np.maximum(mu, 0.0, out=mu), 1.0, out=mu)
+        if self.ramps is None:
+            return self._direct(np.clip(np.asarray(x, dtype=float), self.lo, self.hi), axis)
+        mu = self.ramps(np.asarray(x, dtype=float))
         return mu if axis == 0 else mu.T
 
     def grid(self, n: int) -> Array:

@@ -88,6 +88,10 @@ class FuzzyController(Controller):
     summary = "Two fuzzy PD controllers (velocity, azimuth), 24 tunable parameters, wheel torques"
     Params = FuzzyParams
 
+    def build(self, role: str) -> Mamdani:
+        """The FLC of one role, batch B (to plot or inspect); `flc` evaluates both at once."""
+        return self._build((role,))
+
     @cached_property
     def flc(self) -> Mamdani:
         """Both FLCs as one of batch 2B, velocity items first: one evaluation per step.
@@ -95,15 +99,18 @@ class FuzzyController(Controller):
         They share the rule table and differ only in MF parameters, which the toolkit takes per
         item.  Built once: the parameters are fixed and the fast tables fill as they run.
         """
+        return self._build(FLCS)
+
+    def _build(self, roles: tuple[str, ...]) -> Mamdani:
         steep, res = set(self.p.steepness.tolist()), set(self.p.resolution.tolist())
         if len(steep) != 1 or len(res) != 1:
             raise ValueError("fuzzy: 'steepness' and 'resolution' must be equal across the batch")
-        centres = [self._centres(var) for var in VARIABLES]
+        centres = [self._centres(roles, var) for var in VARIABLES]
         return pd_flc(*centres, steepness=steep.pop(), resolution=int(res.pop()))
 
-    def _centres(self, var: str) -> np.ndarray:
-        """(2B, 3) label centres of `var`, or (1, 3) when every item and both FLCs agree."""
-        ratios = [(getattr(self.p, f"{r}_{var}_{k}") for k in ("c3", "r2", "r1")) for r in FLCS]
+    def _centres(self, roles: tuple[str, ...], var: str) -> np.ndarray:
+        """Label centres of `var` for the items of each role in turn, (1, 3) when all agree."""
+        ratios = [(getattr(self.p, f"{r}_{var}_{k}") for k in ("c3", "r2", "r1")) for r in roles]
         centres = np.concatenate([centres_from_ratios(*row) for row in ratios])
         return centres[:1] if np.all(centres == centres[0]) else centres
 
