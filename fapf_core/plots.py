@@ -9,8 +9,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+from PIL import Image  # noqa: E402
 
 from .episode import EpisodeResult  # noqa: E402
 from .world import World  # noqa: E402
@@ -89,23 +90,43 @@ def plot_episode(
 def animate_episode(
     result: EpisodeResult, path: str | Path, episode: int = 0, frames: int = 80
 ) -> None:
-    """Write a GIF of the robot moving through the world (moving obstacles move too)."""
+    """Write a GIF of the robot moving through the world (moving obstacles move too).
+
+    The static picture is rendered once; each frame restores it and draws only what moves.
+    """
     tr = result.trajectory
     end = int(result.end_step[episode])
     world = World.from_scenario(result.scenario)
-    pose, t = tr["pose"][:end, episode], tr["t"][:end, episode]
-    radius = float(result.robot_radius[episode])
+    pose, t, goal = tr["pose"][:end, episode], tr["t"][:end, episode], tr["goal"][:end, episode]
     fig, ax = plt.subplots(figsize=(6, 6))
-    picks = np.unique(np.linspace(0, end - 1, min(frames, end)).astype(int))
-
-    def frame(i: int) -> None:
-        ax.clear()
-        k = picks[i]
-        draw_world(ax, world, float(t[k]))
-        ax.plot(pose[: k + 1, 0], pose[: k + 1, 1], color="tab:blue")
-        ax.add_patch(plt.Circle(tuple(pose[k, :2]), radius, fill=False, color="tab:blue"))
-        ax.plot(*tr["goal"][k, episode], "*", color="tab:red", ms=12)
+    draw_world(ax, world.static_only(), 0.0)
+    ax.set_title(" ")
+    movers = [
+        ax.add_patch(Circle((0, 0), r, color="tab:orange", alpha=0.7)) for r, _ in world.movers
+    ]
+    (trail,) = ax.plot([], [], color="tab:blue")
+    body = ax.add_patch(
+        Circle((0, 0), float(result.robot_radius[episode]), fill=False, color="tab:blue")
+    )
+    (target,) = ax.plot([], [], "*", color="tab:red", ms=12)
+    moving = [*movers, trail, body, target, ax.title]
+    for artist in moving:
+        artist.set_animated(True)
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)  # type: ignore[attr-defined]
+    images = []
+    for k in np.unique(np.linspace(0, end - 1, min(frames, end)).astype(int)):
+        for patch, (_, motion) in zip(movers, world.movers, strict=True):
+            patch.center = tuple(motion.position(float(t[k])))
+        trail.set_data(pose[: k + 1, 0], pose[: k + 1, 1])
+        body.center = tuple(pose[k, :2])
+        target.set_data([goal[k, 0]], [goal[k, 1]])
         ax.set_title(f"{result.scenario.name}  t = {t[k]:.1f} s")
-
-    FuncAnimation(fig, frame, frames=len(picks)).save(path, writer=PillowWriter(fps=12))
+        canvas.restore_region(background)  # type: ignore[attr-defined]
+        for artist in moving:
+            ax.draw_artist(artist)
+        rgba = np.asarray(canvas.buffer_rgba())  # type: ignore[attr-defined]
+        images.append(Image.fromarray(rgba[..., :3].copy()).quantize(colors=64))
     plt.close(fig)
+    images[0].save(path, save_all=True, append_images=images[1:], duration=80, loop=0)

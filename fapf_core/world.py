@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -79,6 +79,10 @@ class World:
             goal_path=goal_path,
             goal_fixed=goal,
         )
+
+    def static_only(self) -> World:
+        """The same world without its moving obstacles (for drawing them separately)."""
+        return replace(self, movers=[])
 
     def circles_at(self, t: float) -> Array:
         """Static and moving circles at time t, (N + M, 3)."""
