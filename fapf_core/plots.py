@@ -118,9 +118,9 @@ def animate_episode(
     images = []
     for k in np.unique(np.linspace(0, end - 1, min(frames, end)).astype(int)):
         for patch, (_, motion) in zip(movers, world.movers, strict=True):
-            patch.center = tuple(motion.position(float(t[k])))
+            patch.set_center(tuple(motion.position(float(t[k]))))
         trail.set_data(pose[: k + 1, 0], pose[: k + 1, 1])
-        body.center = tuple(pose[k, :2])
+        body.set_center(tuple(pose[k, :2]))
         target.set_data([goal[k, 0]], [goal[k, 1]])
         ax.set_title(f"{result.scenario.name}  t = {t[k]:.1f} s")
         canvas.restore_region(background)  # type: ignore[attr-defined]
