@@ -101,13 +101,12 @@ def animate_episode(
     fig, ax = plt.subplots(figsize=(6, 6))
     draw_world(ax, world.static_only(), 0.0)
     ax.set_title(" ")
-    movers = [
-        ax.add_patch(Circle((0, 0), r, color="tab:orange", alpha=0.7)) for r, _ in world.movers
-    ]
+    movers = [Circle((0, 0), r, color="tab:orange", alpha=0.7) for r, _ in world.movers]
+    for patch in movers:
+        ax.add_patch(patch)
     (trail,) = ax.plot([], [], color="tab:blue")
-    body = ax.add_patch(
-        Circle((0, 0), float(result.robot_radius[episode]), fill=False, color="tab:blue")
-    )
+    body = Circle((0, 0), float(result.robot_radius[episode]), fill=False, color="tab:blue")
+    ax.add_patch(body)
     (target,) = ax.plot([], [], "*", color="tab:red", ms=12)
     moving = [*movers, trail, body, target, ax.title]
     for artist in moving:
