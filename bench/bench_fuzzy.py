@@ -1,8 +1,10 @@
 """Benchmark one 49-rule FLC (centroid) against scikit-fuzzy 0.5 on the same inputs.
 
-Prints a Markdown table: batched (B = 4096, shared MFs: exact fast path; per-item MFs: grid path),
-one at a time (B = 1 calls in a loop), and scikit-fuzzy (scalar compute, and its array input),
-plus the largest difference between ours and scikit-fuzzy.
+Prints a Markdown table: batched (B = 4096; fast centroid with shared MFs and with 64 parameter
+sets as a PSO swarm would give, and the grid path), one at a time (B = 1 calls in a loop; the
+same fast path, so an item gives bit-identically what it gives in any batch), and scikit-fuzzy
+(scalar compute, and its array input), plus the largest difference between ours and
+scikit-fuzzy and the time to build the fast tables of 64 parameter sets.
 Run: .venv/bin/python bench/bench_fuzzy.py
 """
 
@@ -29,6 +31,11 @@ def _best(fn, repeat: int = 5) -> float:
         fn()
         times.append(time.perf_counter() - start)
     return min(times)
+
+
+def _random_centres(rng: np.random.Generator, n: int) -> np.ndarray:
+    c3, r2, r1 = rng.uniform([0.4, 0.2, 0.2], [1.0, 0.9, 0.9], (n, 3)).T
+    return centres_from_ratios(c3, r2, r1)
 
 
 def _skfuzzy() -> ctrl.ControlSystemSimulation:
@@ -61,12 +68,18 @@ def main() -> None:
     big = 4096
     e, de = rng.uniform(-1, 1, (2, big))
     flc = pd_flc(C, C, C, resolution=RESOLUTION)
-    per_item = pd_flc(*[np.repeat(C, big, axis=0)] * 3, resolution=RESOLUTION)
+    swarm = [_random_centres(rng, 64).repeat(big // 64, axis=0) for _ in range(3)]
+    per_item = pd_flc(*swarm, resolution=RESOLUTION)
     flc(e, de)  # build the lazily made tables once
+    build = _best(lambda: pd_flc(*swarm, resolution=RESOLUTION)(e, de), 1)
+    per_item(e, de)
     rows = [
         ("fapf, batched B=4096, shared MFs (fast path)", _best(lambda: flc(e, de)) / big),
+        (
+            "fapf, batched B=4096, 64 parameter sets (fast path)",
+            _best(lambda: per_item(e, de)) / big,
+        ),
         ("fapf, batched B=4096, grid path", _best(lambda: flc(e, de, path="general")) / big),
-        ("fapf, batched B=4096, per-item MFs (grid)", _best(lambda: per_item(e, de), 3) / big),
     ]
     one = [(np.array([a]), np.array([b])) for a, b in zip(e[:2000], de[:2000], strict=True)]
     rows.append(
@@ -91,6 +104,7 @@ def main() -> None:
     for name, seconds in rows:
         print(f"| {name} | {seconds * 1e6:,.2f} | {1 / seconds:,.0f} |")
     print(f"\nmax |fapf - scikit-fuzzy| on 1000 inputs: {diff:.1e} (output range 2)")
+    print(f"building the FLC with 64 parameter sets + first evaluation: {build * 1e3:.0f} ms")
 
 
 if __name__ == "__main__":
