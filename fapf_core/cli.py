@@ -12,7 +12,7 @@ from .build import ROLES, load_params_file, make, parse_overrides
 from .episode import LoopSettings, run_episode
 from .errors import FapfError
 from .params import describe
-from .registry import get_registry
+from .registry import BASES, get_registry
 from .scenario import builtin_scenarios, load_scenario
 
 EXIT_USAGE = 2
@@ -27,7 +27,7 @@ def cmd_plugins(args: argparse.Namespace) -> int:
     for info in sorted(get_registry().all(), key=lambda i: (i.kind, i.name)):
         if args.kind and info.kind != args.kind:
             continue
-        print(f"{info.kind:<10} {info.name:<12} {info.distribution} {info.version}  {info.summary}")
+        print(f"{info.kind:<15} {info.name:<12} {info.distribution} {info.version}  {info.summary}")
         if args.brief:
             continue
         for s in describe(info.cls.Params):
@@ -110,7 +110,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("plugins", help="list installed plugins and their parameters")
-    p.add_argument("--kind", choices=["planner", "controller", "optimizer", "robot"])
+    p.add_argument("--kind", choices=sorted(BASES))
     p.add_argument("--brief", action="store_true", help="one line per plugin")
     p.set_defaults(func=cmd_plugins)
 
@@ -143,7 +143,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_run)
 
     from .study.cli import register as register_study
+    from .tune_cli import register as register_tune
 
+    register_tune(sub)
     register_study(sub)
     return parser
 

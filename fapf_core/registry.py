@@ -18,12 +18,16 @@ import pluggy
 from . import hookspecs
 from .errors import PluginWarning, unknown_name
 from .interfaces import Controller, Optimizer, Planner, Robot
+from .study.executor import Executor
+from .study.sources import ScenarioSource
 
 BASES: dict[str, type] = {
     "planner": Planner,
     "controller": Controller,
     "optimizer": Optimizer,
     "robot": Robot,
+    "executor": Executor,
+    "scenario_source": ScenarioSource,
 }
 
 

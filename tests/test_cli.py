@@ -29,9 +29,9 @@ def test_run_prints_metrics_and_writes_plot_animation_and_table(cli, tmp_path):
 def test_plugins_lists_kind_name_distribution_summary_and_parameters(cli):
     out = cli("plugins")
     assert out.returncode == 0
-    assert "planner    mapf         fapf 0.1.0  Modified APF" in out.stdout
+    assert "planner         mapf         fapf 0.1.0  Modified APF" in out.stdout
     assert "zeta               = 2.0        [0.05, 10] 1/s^2 tunable" in out.stdout
-    assert "robot      sim" in out.stdout and "controller pid" in out.stdout
+    assert "robot           sim" in out.stdout and "controller      pid" in out.stdout
 
 
 def test_params_file_and_batch(cli, tmp_path):

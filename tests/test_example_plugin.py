@@ -24,7 +24,7 @@ def installed():
 def test_installed_plugin_is_listed_with_its_distribution(installed):
     out = run_cli("plugins", "--kind", "planner")
     assert out.returncode == 0, out.stderr
-    line = next(l for l in out.stdout.splitlines() if l.startswith("planner    vortex"))
+    line = next(l for l in out.stdout.splitlines() if l.startswith("planner         vortex"))
     assert "fapf-vortex 0.1.0" in line and "Vortex APF" in line
     assert "eta" in out.stdout and "[0.01, 10] m^3/s^2 tunable" in out.stdout
 

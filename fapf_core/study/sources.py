@@ -13,9 +13,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, ClassVar
 
+from .. import registry
 from ..errors import ConfigError, did_you_mean
 from ..params import Params, build_params
-from ..registry import get_registry
 from ..scenario import Scenario, builtin_scenarios, load_scenario
 
 
@@ -63,7 +63,7 @@ class ScenarioSource(ABC):
 
 
 def _source_names() -> list[str]:
-    return get_registry().names("scenario_source")
+    return registry.get_registry().names("scenario_source")
 
 
 def resolve_scenarios(
@@ -84,7 +84,7 @@ def resolve_scenarios(
         key = f"study.scenarios[{i}]"
         prefix, colon, spec = ref.partition(":")
         if colon and prefix in sources:
-            cls = get_registry().get("scenario_source", prefix)
+            cls = registry.get_registry().get("scenario_source", prefix)
             params = build_params(
                 cls.Params, settings.get(prefix), source=f"{file}: sources.{prefix}"
             )
