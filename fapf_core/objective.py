@@ -1,0 +1,166 @@
+"""The tuning objective: run episodes for a batch of parameter points and score each point.
+
+Score of one episode (lower is better), with weights w (`WEIGHTS` gives the defaults)::
+
+    w_mse mse + w_time time + w_distance distance + w_collision collisions + w_failure (1 - success)
+
+`mse` is the paper's PSO fitness, the mean squared velocity and azimuth tracking error
+((m/s)^2 + rad^2, `fapf_core.metrics`); time is in s, distance in m, collisions counts contacts
+and failure is 1 when the goal was not reached.  A point's fitness is the mean score over every
+scenario x seed.  The failure and collision penalties are on by default: without them an
+episode that crashes early has a short, small-error record and would look good.
+
+Batching: N points x S seeds run as one rollout of B = N S episodes per scenario (item i S + s
+is point i with seed s).  Episodes are bit-identical whatever else is in their batch, so a
+point's fitness does not depend on the rest of the swarm.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .build import make
+from .episode import LoopSettings, run_episode
+from .errors import ConfigError, did_you_mean
+from .params import ParamSpec
+from .scenario import Scenario
+
+Array = np.ndarray
+#: default weight of each term; `parse_weights` starts from these
+WEIGHTS: dict[str, float] = {
+    "mse": 1.0,
+    "time": 0.0,
+    "distance": 0.0,
+    "collision": 1.0,
+    "failure": 1.0,
+}
+#: per-point means reported next to the fitness (metric columns, plus success as a rate)
+SUMMARY = ("mse", "time", "distance", "success")
+
+
+def parse_weights(text: str | Mapping[str, float] | None, *, source: str = "--weights") -> dict:
+    """'mse=1,time=0.01' or a mapping -> all weights (the defaults for the terms not given)."""
+    given: dict[str, Any] = {}
+    if isinstance(text, str):
+        for item in filter(None, (part.strip() for part in text.split(","))):
+            key, sep, value = item.partition("=")
+            if not sep:
+                raise ConfigError(source, item, "expected TERM=WEIGHT, e.g. time=0.01")
+            given[key.strip()] = value.strip()
+    elif text is not None:
+        given = dict(text)
+    weights = dict(WEIGHTS)
+    for key, value in given.items():
+        if key not in WEIGHTS:
+            terms = ", ".join(WEIGHTS)
+            raise ConfigError(source, key, f"unknown term{did_you_mean(key, WEIGHTS)}; {terms}")
+        try:
+            weights[key] = float(value)
+        except ValueError:
+            raise ConfigError(source, key, f"weight must be a number, got {value!r}") from None
+        if not weights[key] >= 0:
+            raise ConfigError(source, key, f"weight must be >= 0, got {value!r}")
+    return weights
+
+
+@dataclass(frozen=True)
+class Space:
+    """The search box: coordinate j sets parameter `keys[j]` = (role, name); `start` is the base."""
+
+    keys: tuple[tuple[str, str], ...]
+    specs: tuple[ParamSpec, ...]
+    start: Array  # (D,) the base values, inside the box
+
+    @property
+    def lower(self) -> Array:
+        return np.array([s.lo for s in self.specs], dtype=float)
+
+    @property
+    def upper(self) -> Array:
+        return np.array([s.hi for s in self.specs], dtype=float)
+
+    def values(self, point: Array) -> dict[str, dict[str, Any]]:
+        """role -> {name: value} of one point (D,), integers rounded, as plain Python numbers."""
+        out: dict[str, dict[str, Any]] = {}
+        for (role, name), spec, v in zip(self.keys, self.specs, point.tolist(), strict=True):
+            out.setdefault(role, {})[name] = round(v) if isinstance(spec.default, int) else v
+        return out
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Fitness (N,) of a batch of points and per-point means of `SUMMARY` metrics, each (N,)."""
+
+    fitness: Array
+    summary: dict[str, Array]
+
+
+class Objective:
+    """Scores (N, D) points of `space` by running every scenario x seed (one rollout each)."""
+
+    def __init__(
+        self,
+        scenarios: Sequence[Scenario],
+        plugins: Mapping[str, str],
+        base: Mapping[str, Mapping[str, Any]],
+        space: Space,
+        *,
+        seeds: Sequence[int] = (0,),
+        weights: Mapping[str, float] | None = None,
+        settings: LoopSettings | None = None,
+    ) -> None:
+        if not scenarios or not seeds:
+            raise ValueError("the objective needs at least one scenario and one seed")
+        self.scenarios, self.plugins, self.space = list(scenarios), dict(plugins), space
+        self.base = {role: dict(base.get(role, {})) for role in plugins}
+        self.seeds = [int(s) for s in seeds]
+        self.weights = parse_weights(weights, source="weights")
+        self.settings = settings or LoopSettings(record=False)
+
+    def _params(self, points: Array) -> dict[str, list[dict[str, Any]]]:
+        """Per role, B = N S parameter mappings: base values overlaid with each point's."""
+        per_point = [self.space.values(p) for p in points]
+        out = {}
+        for role, base in self.base.items():
+            rows = [{**base, **values.get(role, {})} for values in per_point]
+            out[role] = [row for row in rows for _ in self.seeds]
+        return out
+
+    def episodes(self, scenario: Scenario, points: Array) -> dict[str, Array]:
+        """Metrics of `points` (N, D) on one scenario, each reshaped to (N, S)."""
+        params, seeds = self._params(points), self.seeds * len(points)
+        robot, planner, controller = (
+            make(role, self.plugins[role], params[role], seed=seeds)
+            for role in ("robot", "planner", "controller")
+        )
+        metrics = run_episode(scenario, robot, planner, controller, self.settings).metrics
+        robot.close()
+        return {k: np.asarray(v).reshape(len(points), -1) for k, v in metrics.items()}
+
+    def score(self, m: Mapping[str, Array]) -> Array:
+        """Score of each episode, same shape as the metric arrays."""
+        w = self.weights
+        return (
+            w["mse"] * m["mse"]
+            + w["time"] * m["time"]
+            + w["distance"] * m["distance"]
+            + w["collision"] * m["collisions"]
+            + w["failure"] * (1.0 - m["success"])
+        )
+
+    def evaluate(self, points: Array) -> Evaluation:
+        """Fitness and summary of each point (N, D), averaged over scenarios x seeds."""
+        runs = [self.episodes(sc, points) for sc in self.scenarios]
+        fitness = np.mean([self.score(m).mean(axis=1) for m in runs], axis=0)
+        summary = {
+            k: np.mean([m[k].astype(float).mean(axis=1) for m in runs], axis=0) for k in SUMMARY
+        }
+        return Evaluation(fitness, summary)
+
+    def __call__(self, points: Array) -> Array:
+        """Fitness (N,) of points (N, D): the signature `minimize` expects."""
+        return self.evaluate(points).fitness
