@@ -51,6 +51,7 @@ class EpisodeResult:
     end_step: Array  # (B,) number of control periods each episode ran
     robot_radius: Array  # (B,) footprint, for drawing
     trajectory: dict[str, Array] = field(default_factory=dict)
+    robot_log: Any = None  # the robot's episode_log(), e.g. serial frames of a physical trial
 
     @property
     def batch(self) -> int:
@@ -90,6 +91,29 @@ def _check_batch(plugins: list[BatchPlugin]) -> int:
     return plugins[0].batch
 
 
+class _Endings:
+    """Why and after how many periods each episode ended; ended episodes keep stepping."""
+
+    def __init__(self, batch: int) -> None:
+        self.reason = np.full(batch, "", dtype=object)
+        self.end_step = np.zeros(batch, dtype=int)
+        self.odom_error = np.zeros(batch)
+        self.running = np.ones(batch, dtype=bool)
+
+    def end(self, ended: Array, step: int, hits: list[tuple[str, Array]], error: Array) -> None:
+        """Episodes `ended` (B,) stop after `step` periods, each for the first (reason, flags)
+        of `hits` that holds for it; `error` (B, 2) is the odometry position error at the start
+        of their last period."""
+        unset = ended.copy()
+        for name, hit in hits:
+            mark = unset & hit
+            self.reason[mark] = name
+            unset &= ~mark
+        self.end_step[ended] = step
+        self.odom_error[ended] = np.hypot(error[ended, 0], error[ended, 1])
+        self.running &= ~ended
+
+
 def run_episode(
     scenario: Scenario,
     robot: Robot,
@@ -106,9 +130,7 @@ def run_episode(
     world, tolerance = ctx.world, scenario.goal.tolerance
     truth = robot.truth()
     metrics = MetricsAccumulator(truth, world.goal_at(0.0))
-    reason = np.full(batch, "", dtype=object)
-    end_step = np.zeros(batch, dtype=int)
-    odom_error = np.zeros(batch)
+    endings = _Endings(batch)
     stall = StallDetector(
         truth.pose[:, :2],
         np.linalg.norm(truth.pose[:, :2] - world.goal_at(0.0), axis=1),
@@ -125,35 +147,32 @@ def run_episode(
         cmd = controller.control(ref, obs)
         if s.record:
             _append(record, obs, ref, cmd.values, truth)
-        step_odom_error = np.linalg.norm(obs.pose[:, :2] - truth.pose[:, :2], axis=1)
+        before = truth  # the true state this step started from
         robot.act(cmd)
         truth = robot.truth()
-        active = reason == ""
-        metrics.update(active, obs, ref, truth)
+        metrics.update(obs, ref, truth)
         t = (k + 1) * s.dt
-        d_goal = np.linalg.norm(truth.pose[:, :2] - world.goal_at(t), axis=1)
-        stalled = stall.update(t, truth.pose[:, :2], d_goal)
-        outside = np.any((truth.pose[:, :2] < lo) | (truth.pose[:, :2] > hi), axis=1)
-        for name, hit in (
-            ("goal", d_goal <= tolerance),
-            ("collision", truth.collided),
-            ("out_of_bounds", outside),
-            ("stall", stalled),
-        ):
-            newly = hit & (reason == "")
-            reason[newly] = name
-        ended = active & (reason != "")
-        end_step[ended] = k + 1
-        odom_error[ended] = step_odom_error[ended]
-        if not np.any(reason == ""):
-            break
-    running = reason == ""
-    reason[running] = "timeout"
-    end_step[running] = k + 1
-    odom_error[running] = step_odom_error[running]
-    result = metrics.finish(reason.astype(str), end_step * s.dt, odom_error)
+        position = truth.pose[:, :2]
+        to_goal = position - world.goal_at(t)
+        d_goal = np.hypot(to_goal[:, 0], to_goal[:, 1])
+        goal, collision = d_goal <= tolerance, truth.collided
+        outside = ((position < lo) | (position > hi)).any(axis=1)
+        stalled = stall.update(t, position, d_goal)
+        ended = (goal | collision | outside | stalled) & endings.running
+        if ended.any():
+            hits = list(zip(REASONS, (goal, collision, outside, stalled), strict=False))
+            endings.end(ended, k + 1, hits, obs.pose[:, :2] - before.pose[:, :2])
+            metrics.freeze(ended)
+            if not endings.running.any():
+                break
+    running = endings.running.copy()
+    endings.end(running, k + 1, [("timeout", running)], obs.pose[:, :2] - before.pose[:, :2])
+    metrics.freeze(running)
+    result = metrics.finish(endings.reason.astype(str), endings.end_step, s.dt, endings.odom_error)
     trajectory = {key: np.asarray(v) for key, v in record.items()}
-    return EpisodeResult(scenario, result, end_step, ctx.spec.radius, trajectory)
+    return EpisodeResult(
+        scenario, result, endings.end_step, ctx.spec.radius, trajectory, robot.episode_log()
+    )
 
 
 def _append(record: dict[str, list[Array]], obs: Any, ref: Any, command: Array, truth: Any) -> None:

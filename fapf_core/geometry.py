@@ -2,8 +2,9 @@
 
 Every static shape of a scenario is reduced to circles (N, 3) = (x, y, r) and segments
 (S, 4) = (x1, y1, x2, y2); polygons, walls and grid cells become their boundary segments.
-Rays are given by their direction cosines and sines (B, K), so that callers computing both
-(the IR sensors) pay for the trigonometry once.
+Rays are given by their direction cosines and sines (B, K), which callers with a fixed sensor
+layout get cheaply by rotating it (mathutil.rotate).  Per-circle arrays are (N, B), circles
+first, so that reductions over the circles run along the long batch axis.
 """
 
 from __future__ import annotations
@@ -14,10 +15,10 @@ Array = np.ndarray
 
 
 def circle_gaps(points: Array, circles: Array) -> tuple[Array, Array, Array]:
-    """Offsets point -> centre dx, dy (B, N) and signed surface distances (B, N) to circles."""
-    dx = circles[:, 0] - points[:, 0:1]
-    dy = circles[:, 1] - points[:, 1:2]
-    return dx, dy, np.hypot(dx, dy) - circles[:, 2]
+    """Offsets point -> centre dx, dy (N, B) and signed surface distances (N, B) to circles."""
+    dx = circles[:, 0:1] - points[:, 0]
+    dy = circles[:, 1:2] - points[:, 1]
+    return dx, dy, np.sqrt(dx * dx + dy * dy) - circles[:, 2:3]  # sqrt: SIMD, hypot is not
 
 
 def cast_circles(
@@ -32,10 +33,10 @@ def cast_circles(
     """
     hit = np.full(cos.shape, np.inf)
     dx, dy, gap = gaps
-    b, n = np.nonzero(gap <= np.reshape(max_range, (-1, 1)))
+    n, b = np.nonzero(gap <= max_range)
     if len(b) == 0:
         return hit
-    ox, oy, c, s = dx[b, n, None], dy[b, n, None], cos[b], sin[b]  # (P, 1), (P, K)
+    ox, oy, c, s = dx[n, b, None], dy[n, b, None], cos[b], sin[b]  # (P, 1), (P, K)
     proj = c * ox + s * oy  # distance along the ray to the centre's foot point
     miss = c * oy - s * ox  # perpendicular distance of the centre from the ray
     disc = radius[n, None] ** 2 - miss * miss
@@ -61,14 +62,18 @@ def cast_segments(origin: Array, cos: Array, sin: Array, segments: Array) -> Arr
 
 
 def scan(
-    origin: Array, angles: Array, circles: Array, segments: Array, max_range: Array | float
+    origin: Array,
+    cos: Array,
+    sin: Array,
+    circles: Array,
+    segments: Array,
+    max_range: Array | float = np.inf,
 ) -> tuple[Array, Array]:
-    """Ranges (B, K) along absolute angles from origins (B, 2), and the origins' clearance (B,).
+    """Ranges (B, K) along rays (cos, sin) from origins (B, 2), and the origins' clearance (B,).
 
     One pass shares the circle distances between the rays and the clearance; ranges beyond
     max_range ((B,) or scalar) may be reported as inf.
     """
-    cos, sin = np.cos(angles), np.sin(angles)
     gaps = circle_gaps(origin, circles)
     ranges = cast_circles(gaps, cos, sin, circles[:, 2], np.asarray(max_range))
     if len(segments):
@@ -76,11 +81,9 @@ def scan(
     return ranges, _clearance(gaps, origin, segments)
 
 
-def raycast(
-    origin: Array, angles: Array, circles: Array, segments: Array, max_range: float = np.inf
-) -> Array:
+def raycast(origin: Array, angles: Array, circles: Array, segments: Array) -> Array:
     """Range to the first obstacle along rays at absolute angles (B, K) from origin (B, 2)."""
-    return scan(origin, angles, circles, segments, max_range)[0]
+    return scan(origin, np.cos(angles), np.sin(angles), circles, segments)[0]
 
 
 def circle_distances(points: Array, circles: Array) -> tuple[Array, Array]:
@@ -110,7 +113,7 @@ def clearance(points: Array, circles: Array, segments: Array) -> Array:
 
 def _clearance(gaps: tuple[Array, Array, Array], points: Array, segments: Array) -> Array:
     """Clearance from precomputed circle gaps and the segments."""
-    clear = gaps[2].min(axis=1, initial=np.inf)
+    clear = gaps[2].min(axis=0, initial=np.inf)
     if len(segments):
         clear = np.minimum(clear, segment_distances(points, segments)[0].min(axis=1))
     return clear

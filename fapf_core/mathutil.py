@@ -12,6 +12,24 @@ def wrap(angle: Array | float) -> Array:
     return np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
 
 
+def unit(angle: Array) -> Array:
+    """Unit vectors (..., 2) at angles (...)."""
+    out = np.empty((*np.shape(angle), 2))
+    np.cos(angle, out=out[..., 0])
+    np.sin(angle, out=out[..., 1])
+    return out
+
+
+def rotate(x: Array, y: Array, angle: Array) -> tuple[Array, Array]:
+    """Vectors (x, y), each (B, K), turned counter-clockwise by angle (B,).
+
+    With fixed vectors (sensor directions relative to the heading) this is the cheap way to
+    their world directions: two trigonometric calls on (B,) instead of two on (B, K).
+    """
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    return c * x - s * y, s * x + c * y
+
+
 def mix(u_forward: Array, u_turn: Array) -> Array:
     """Right/left wheel commands (B, 2) from a forward and a CCW turning component."""
     out = np.empty((len(u_forward), 2))

@@ -105,10 +105,12 @@ class World:
         return self._inside_negative(points, d)
 
     def scan(
-        self, origin: Array, angles: Array, t: float, max_range: Array | float = np.inf
+        self, origin: Array, cos: Array, sin: Array, t: float, max_range: Array | float = np.inf
     ) -> tuple[Array, Array]:
-        """raycast and clearance from the same origins in one pass (ranges past max_range: inf)."""
-        ranges, d = geometry.scan(origin, angles, self.circles_at(t), self.segments, max_range)
+        """Ranges (B, K) along rays (cos, sin) and the clearance (B,) of the origins, in one
+        pass (ranges past max_range may read inf)."""
+        circles = self.circles_at(t)
+        ranges, d = geometry.scan(origin, cos, sin, circles, self.segments, max_range)
         return ranges, self._inside_negative(origin, d)
 
     def _inside_negative(self, points: Array, d: Array) -> Array:

@@ -12,6 +12,7 @@ from typing import Literal
 import numpy as np
 
 from fapf_core.interfaces import Context, Observation, Planner, Reference
+from fapf_core.mathutil import rotate
 from fapf_core.params import Params, param
 
 Array = np.ndarray
@@ -59,35 +60,45 @@ class PotentialField(Planner):
         nearest = self.p.aggregate == "nearest"
         self.nearest_only = nearest[:, None] if nearest.any() else None
         self.d0 = self.p.d0[:, None]
+        self._layout_angles: Array | None = None
 
     def plan(self, obs: Observation) -> Reference:
         to_goal = obs.goal - obs.pose[:, :2]
         d_goal = np.maximum(np.hypot(to_goal[:, 0], to_goal[:, 1]), 1e-9)
-        d_obs, towards = self._obstacles(obs)  # (B, K), (B, K, 2)
+        d_obs, towards_x, towards_y = self._obstacles(obs)  # (B, K) each
         keep = self._influential(d_obs)
         f_away, f_goal = self.repulsion(np.maximum(d_obs, MIN_DISTANCE), self.d0, d_goal[:, None])
         f_away, f_goal = np.where(keep, f_away, 0.0), np.where(keep, f_goal, 0.0)
         # attraction and the goal-ward repulsion share the unit vector to_goal / d_goal
-        pull = (self.attraction(d_goal) + f_goal.sum(axis=1)) / d_goal
-        force = pull[:, None] * to_goal - (f_away[:, :, None] * towards).sum(axis=1)
-        theta = np.arctan2(force[:, 1], force[:, 0])
-        magnitude = np.hypot(force[:, 0], force[:, 1])
+        pull = (self.attraction(d_goal) + np.add.reduce(f_goal, axis=1)) / d_goal
+        force_x = pull * to_goal[:, 0] - np.einsum("bk,bk->b", f_away, towards_x)
+        force_y = pull * to_goal[:, 1] - np.einsum("bk,bk->b", f_away, towards_y)
+        theta = np.arctan2(force_y, force_x)
+        magnitude = np.hypot(force_x, force_y)
         speed = np.minimum(self.ctx.spec.v_max, self.p.speed_gain * magnitude)
         speed *= np.maximum(np.cos(theta - obs.pose[:, 2]), 0.0)  # cos needs no angle wrap
-        return Reference(speed, theta, {"force": magnitude, "obstacles": keep.sum(axis=1)})
+        obstacles = np.add.reduce(keep, axis=1, dtype=int)
+        return Reference(speed, theta, {"force": magnitude, "obstacles": obstacles})
 
-    def _obstacles(self, obs: Observation) -> tuple[Array, Array]:
-        """Distances robot surface -> obstacle (B, K) and unit vectors robot -> obstacle."""
+    def _obstacles(self, obs: Observation) -> tuple[Array, Array, Array]:
+        """Distances robot surface -> obstacle (B, K) and unit vectors robot -> obstacle (x, y)."""
         if self.use_map:
             dist, nearest = self.ctx.world.nearest_obstacles(obs.pose[:, :2], float(obs.t[0]))
-            towards = nearest - obs.pose[:, None, :2]
-            towards /= np.maximum(np.hypot(towards[..., 0], towards[..., 1]), 1e-12)[..., None]
-            return dist - self.ctx.spec.radius[:, None], towards
-        angles = obs.pose[:, 2:3] + obs.ir_angles
-        towards = np.empty((*angles.shape, 2))
-        np.cos(angles, out=towards[..., 0])
-        np.sin(angles, out=towards[..., 1])
-        return np.where(obs.ir < obs.ir_max[:, None], obs.ir, np.inf), towards
+            dx, dy = nearest[..., 0] - obs.pose[:, :1], nearest[..., 1] - obs.pose[:, 1:2]
+            norm = np.maximum(np.hypot(dx, dy), 1e-12)
+            return dist - self.ctx.spec.radius[:, None], dx / norm, dy / norm
+        towards_x, towards_y = rotate(*self._sensor_layout(obs.ir_angles), obs.pose[:, 2])
+        return np.where(obs.ir < obs.ir_max[:, None], obs.ir, np.inf), towards_x, towards_y
+
+    def _sensor_layout(self, angles: Array) -> tuple[Array, Array]:
+        """cos and sin (B, K) of the sensor directions relative to the heading.
+
+        Recomputed only when the robot hands over another angle array, or a writeable one
+        (a read-only array cannot have changed since).
+        """
+        if angles is not self._layout_angles or angles.flags.writeable:
+            self._layout, self._layout_angles = (np.cos(angles), np.sin(angles)), angles
+        return self._layout
 
     def _influential(self, d_obs: Array) -> Array:
         """Obstacle points within d0 (B, K): all of them, or the nearest for 'nearest' episodes."""

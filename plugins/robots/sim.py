@@ -16,7 +16,7 @@ from pydantic import model_validator
 
 from fapf_core import noise
 from fapf_core.interfaces import Command, Context, Observation, Robot, RobotSpec, Truth
-from fapf_core.mathutil import wrap
+from fapf_core.mathutil import rotate, unit, wrap
 from fapf_core.params import Params, param
 from fapf_core.world import World
 
@@ -165,24 +165,27 @@ class SimRobot(Robot):
         self.u_max = limit[:, None]
         self.ir_angles = p.ir_angles.astype(float)
         self.ir_angles.flags.writeable = False  # shared by every observation
+        self.ir_cos, self.ir_sin = np.cos(self.ir_angles), np.sin(self.ir_angles)  # to heading
         self.ir_low, self.ir_high = p.ir_min[:, None], p.ir_range[:, None]
         self.foot = p.footprint_radius
         self.max_range = p.ir_range + p.footprint_radius
         self.noisy = bool(np.any(p.ir_noise_std > 0))
         self.wheel_track = p.half_track[:, None] * SIGNS  # [b, -b]
         self.counts_per_rad = (p.encoder_cpr / (2 * np.pi))[:, None]
-        self.metres_per_count = (2 * np.pi * p.wheel_radius * p.odometry_scale / p.encoder_cpr)[
-            :, None
-        ]
-        self.wheel_mix = np.column_stack((np.full(self.batch, 2.0), 2 * p.half_track))
+        self.per_wheel_radius = 1 / p.wheel_radius[:, None]
+        metres_per_count = 2 * np.pi * p.wheel_radius * p.odometry_scale / p.encoder_cpr
+        # counts (right + left, right - left) -> (du, dtheta) = metres * (1/2, 1/(2b))
+        self.count_motion = np.column_stack(
+            (metres_per_count / 2, metres_per_count / (2 * p.half_track))
+        )
         self.filter_keep = p.velocity_filter[:, None]
         self.filter_gain = (1 - p.velocity_filter)[:, None] / self.dt
 
     def _scan(self) -> None:
         """Ray cast and clearance at the current pose and time, for sense() and truth()."""
-        angles = self.pose[:, 2:3] + self.ir_angles
+        cos, sin = rotate(self.ir_cos, self.ir_sin, self.pose[:, 2])
         self.ranges, self.clearance = self.world.scan(
-            self.pose[:, :2], angles, self.t, self.max_range
+            self.pose[:, :2], cos, sin, self.t, self.max_range
         )
 
     def sense(self) -> Observation:
@@ -230,26 +233,20 @@ class SimRobot(Robot):
     def _move(self, v_mean: np.ndarray, turn: np.ndarray) -> None:
         """Exact arc for constant speed and turn rate over the step: chord = v dt sinc(turn/2)."""
         half = 0.5 * turn
-        mid = self.pose[:, 2] + half
         sinc = np.divide(np.sin(half), half, out=np.ones_like(half), where=half != 0)
         chord = v_mean * self.dt * sinc
-        self.pose[:, 0] += chord * np.cos(mid)
-        self.pose[:, 1] += chord * np.sin(mid)
+        self.pose[:, :2] += chord[:, None] * unit(self.pose[:, 2] + half)
         self.pose[:, 2] = self.state[:, 2] = wrap(self.state[:, 2])
 
     def _odometry(self, v_mean: np.ndarray, turn: np.ndarray) -> None:
         """Encoder counts from the wheel rotation, then the odometry equations (notes 9.3)."""
         along = (v_mean * self.dt)[:, None]
-        self.wheel_angle += (along + turn[:, None] * self.wheel_track) / self.p.wheel_radius[
-            :, None
-        ]
+        self.wheel_angle += (along + turn[:, None] * self.wheel_track) * self.per_wheel_radius
         counts = np.floor(self.wheel_angle * self.counts_per_rad)
         dn, self.counts = counts - self.counts, counts
-        metres = dn * self.metres_per_count
-        motion = (metres[:, :1] + metres[:, 1:] * SIGNS) / self.wheel_mix  # [du, dtheta]
+        motion = (dn[:, :1] + dn[:, 1:] * SIGNS) * self.count_motion  # [du, dtheta]
         self.odom[:, 2] = wrap(self.odom[:, 2] + motion[:, 1])
-        self.odom[:, 0] += motion[:, 0] * np.cos(self.odom[:, 2])
-        self.odom[:, 1] += motion[:, 0] * np.sin(self.odom[:, 2])
+        self.odom[:, :2] += motion[:, :1] * unit(self.odom[:, 2])
         self.measured = self.filter_keep * self.measured + self.filter_gain * motion
 
     def truth(self) -> Truth:
