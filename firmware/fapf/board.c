@@ -71,11 +71,13 @@ static void on_start(board_t *b, const frame_t *f)
     uint8_t mode = f->payload[0];
     if (b->flags & FLAG_ESTOP)
         nack(b, f, NACK_STATE, 0);
-    else if (mode == MODE_ONBOARD)
-        nack(b, f, NACK_UNSUPPORTED, 0); /* the on-board planner is not built in yet */
-    else if (mode != MODE_HOST)
+    else if (mode != MODE_HOST && mode != MODE_ONBOARD)
         nack(b, f, NACK_BAD_VALUE, 0);
+    else if (mode == MODE_ONBOARD && !(b->flags & FLAG_GOAL_SET))
+        nack(b, f, NACK_STATE, 0); /* nowhere to go */
     else {
+        if (mode == MODE_ONBOARD)
+            nav_start(&b->nav, b->params); /* about 0.1 s: the FLC tables */
         b->flags &= (uint8_t)~FLAG_WATCHDOG;
         b->mode = mode;
         b->pwm_right = b->pwm_left = 0;
@@ -219,13 +221,20 @@ void board_control_step(board_t *b, const board_inputs_t *in, uint32_t now_ms)
 {
     const float two_pi = 6.2831853f;
     float metres_per_count = two_pi * b->params[PARAM_WHEEL_RADIUS_M] / b->params[PARAM_COUNTS_PER_REV];
+    int32_t d_right = in->enc_right - b->enc_right, d_left = in->enc_left - b->enc_left;
     board_poll(b, now_ms);
-    odometry_update(&b->pose, in->enc_right - b->enc_right, in->enc_left - b->enc_left,
-                    metres_per_count, 2.0f * b->params[PARAM_HALF_TRACK_M]);
+    odometry_update(&b->pose, d_right, d_left, metres_per_count, 2.0f * b->params[PARAM_HALF_TRACK_M]);
     b->enc_right = in->enc_right;
     b->enc_left = in->enc_left;
     for (int i = 0; i < IR_COUNT; i++)
         b->ir_mm[i] = ir_distance_mm(in->ir_mv[i]);
+    if (b->mode == MODE_ONBOARD) {
+        float duty[2], moved = 0.5f * metres_per_count * (float)(d_right + d_left);
+        nav_step(&b->nav, b->params, &b->pose, b->ir_mm, b->goal_x, b->goal_y, moved,
+                 0.001f * BOARD_PERIOD_MS, duty);
+        b->pwm_right = to_pwm(b, duty[0]);
+        b->pwm_left = to_pwm(b, duty[1]);
+    }
     send_telemetry(b);
 }
 

@@ -8,6 +8,7 @@
 
 #include "frame.h"
 #include "ir.h"
+#include "nav.h"
 #include "odometry.h"
 #include "params.h"
 
@@ -37,6 +38,7 @@ typedef struct {
     pose_t pose;
     int32_t enc_right, enc_left; /* counts at the last control step */
     uint16_t ir_mm[IR_COUNT];
+    nav_t nav; /* FAPF-FC in MODE_ONBOARD */
 } board_t;
 
 /* Resets everything and queues a HELLO_REPLY that announces the (re)boot. */
@@ -48,7 +50,8 @@ void board_receive(board_t *b, uint8_t byte, uint32_t now_ms);
 /* Every loop pass: the link watchdog. */
 void board_poll(board_t *b, uint32_t now_ms);
 
-/* Every BOARD_PERIOD_MS: odometry, IR distances and a telemetry frame. */
+/* Every BOARD_PERIOD_MS: odometry, IR distances, in ONBOARD mode FAPF-FC (the motor outputs),
+   and a telemetry frame. */
 void board_control_step(board_t *b, const board_inputs_t *in, uint32_t now_ms);
 
 /* Moves up to max queued bytes to dst for the UART; returns how many. */

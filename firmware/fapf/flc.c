@@ -1,0 +1,163 @@
+#include "flc.h"
+
+#include <math.h>
+#include <string.h>
+
+#define GRID 101 /* points of the output universe [-1, 1] the tables integrate over */
+
+/* Levels (1 - cos(pi j / 12)) / 2: denser near 0 (long sigmoid tails) and 1 (label peaks). */
+static const float levels[FLC_LEVELS] = {
+    0.0f, 0.0170370869f, 0.0669872981f, 0.146446609f, 0.25f, 0.370590477f, 0.5f,
+    0.629409523f, 0.75f, 0.853553391f, 0.933012702f, 0.982962913f, 1.0f,
+};
+/* 1 / (levels[j + 1] - levels[j]), so that a look-up needs no division. */
+static const float inverse_gap[FLC_LEVELS - 1] = {
+    58.6954805f, 20.0199354f, 12.5850575f, 9.65685425f, 8.29252874f, 7.72740661f,
+    7.72740661f, 8.29252874f, 9.65685425f, 12.5850575f, 20.0199354f, 58.6954805f,
+};
+
+static float clip01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+static float minf(float a, float b) { return a < b ? a : b; }
+static float sigmoid(float z) { return 1.0f / (1.0f + expf(-z)); }
+
+/* NB..PB centres {-c3, -c2, -c1, 0, c1, c2, c3} with c2 = r2 c3, c1 = r1 c2. */
+static void centres(flc_shape_t s, float c[7])
+{
+    float c2 = s.r2 * s.c3, c1 = s.r1 * c2;
+    const float half[4] = {0.0f, c1, c2, s.c3};
+    for (int k = 0; k < 4; k++) {
+        c[3 + k] = half[k];
+        c[3 - k] = -half[k];
+    }
+}
+
+/* The first level at or above g: the bucket whose points lie below every higher level. */
+static int bucket(float g)
+{
+    int j = 0;
+    while (j < FLC_LEVELS - 1 && g > levels[j])
+        j++;
+    return j;
+}
+
+/* Sum over the grid of w min(t, g) at every level t, from per-bucket sums: points in buckets
+   <= j contribute w g (acc), the others w t (their weights, summed from above). */
+static void finish(float acc[FLC_LEVELS], float weight[FLC_LEVELS])
+{
+    float above = 0.0f, below = 0.0f;
+    for (int j = FLC_LEVELS - 1; j >= 0; j--) {
+        float w = weight[j];
+        weight[j] = above; /* weight of the buckets above j */
+        above += w;
+    }
+    for (int j = 0; j < FLC_LEVELS; j++) {
+        below += acc[j];
+        acc[j] = levels[j] * weight[j] + below;
+    }
+}
+
+void flc_build(flc_t *f, flc_shape_t e, flc_shape_t de, flc_shape_t u, float steepness)
+{
+    float c[7], mid[6], slope[6];
+    float weight_a[FLC_TERMS][FLC_LEVELS], weight_m[FLC_TERMS][FLC_LEVELS];
+    centres(e, f->e);
+    centres(de, f->de);
+    centres(u, c);
+    for (int k = 0; k < 6; k++) { /* each label crosses 0.5 midway to its neighbours */
+        mid[k] = 0.5f * (c[k] + c[k + 1]);
+        slope[k] = 2.0f * steepness / (c[k + 1] - c[k]);
+    }
+    memset(f->area, 0, sizeof f->area);
+    memset(f->moment, 0, sizeof f->moment);
+    memset(weight_a, 0, sizeof weight_a);
+    memset(weight_m, 0, sizeof weight_m);
+    const float h = 2.0f / (GRID - 1);
+    for (int i = 0; i < GRID; i++) {
+        float x = -1.0f + h * (float)i;
+        /* trapezoid-rule weights of area and moment (fapf_core/fuzzy/defuzz.py) */
+        float wa = (i == 0 || i == GRID - 1) ? 0.5f * h : h;
+        float wm = i == 0 ? h * (2.0f * x + (x + h)) / 6.0f
+                 : i == GRID - 1 ? h * ((x - h) + 2.0f * x) / 6.0f : h * x;
+        float s[4];
+        for (int k = 0; k < 4; k++)
+            s[k] = sigmoid(slope[2 + k] * (x - mid[2 + k]));
+        float g[FLC_TERMS];
+        g[0] = clip01(s[0] - s[1]); /* Z */
+        g[1] = clip01(s[1] - s[2]); /* PS */
+        g[2] = clip01(s[2] - s[3]); /* PM */
+        g[3] = s[3];                /* PB */
+        for (int k = 0; k < 3; k++)
+            g[4 + k] = minf(g[k], g[k + 1]);
+        for (int t = 0; t < FLC_TERMS; t++) {
+            int b = bucket(g[t]);
+            weight_a[t][b] += wa;
+            weight_m[t][b] += wm;
+            f->area[t][b] += wa * g[t];
+            f->moment[t][b] += wm * g[t];
+        }
+    }
+    for (int t = 0; t < FLC_TERMS; t++) {
+        finish(f->area[t], weight_a[t]);
+        finish(f->moment[t], weight_m[t]);
+    }
+}
+
+/* Label i and i + 1 hold x, with memberships 1 - *frac and *frac (shoulders beyond +-c3). */
+static int fuzzify(const float c[7], float x, float *frac)
+{
+    if (x <= c[0]) {
+        *frac = 0.0f;
+        return 0;
+    }
+    if (x >= c[6]) {
+        *frac = 1.0f;
+        return 5;
+    }
+    int i = 0;
+    while (x >= c[i + 1])
+        i++;
+    *frac = (x - c[i]) / (c[i + 1] - c[i]);
+    return i;
+}
+
+/* Adds sign x (area, moment) of table term t at level s; mirrored terms negate the moment. */
+static void add_term(const flc_t *f, int t, float mirror, float sign, float s, float *area,
+                     float *moment)
+{
+    int lo = 0, hi = FLC_LEVELS - 1;
+    while (hi - lo > 1) { /* levels[lo] <= s <= levels[hi] */
+        int m = (lo + hi) / 2;
+        if (s < levels[m])
+            hi = m;
+        else
+            lo = m;
+    }
+    float r = (s - levels[lo]) * inverse_gap[lo];
+    const float *a = f->area[t], *m = f->moment[t];
+    *area += sign * (a[lo] + r * (a[hi] - a[lo]));
+    *moment += sign * mirror * (m[lo] + r * (m[hi] - m[lo]));
+}
+
+float flc_eval(const flc_t *f, float e, float de)
+{
+    float fe, fd, s[7] = {0};
+    int ie = fuzzify(f->e, e, &fe), id = fuzzify(f->de, de, &fd);
+    const float mu_e[2] = {1.0f - fe, fe}, mu_d[2] = {1.0f - fd, fd};
+    for (int a = 0; a < 2; a++)
+        for (int b = 0; b < 2; b++) { /* the four rules that can fire */
+            float level = minf(mu_e[a], mu_d[b]);
+            int o = ie + a + id + b - 3;
+            o = o < 0 ? 0 : (o > 6 ? 6 : o);
+            if (level > s[o])
+                s[o] = level;
+        }
+    float area = 0.0f, moment = 0.0f;
+    for (int k = 0; k < 7; k++) {
+        if (s[k] > 0.0f) /* label k is the mirror image of label 6 - k */
+            add_term(f, k >= 3 ? k - 3 : 3 - k, k >= 3 ? 1.0f : -1.0f, 1.0f, s[k], &area, &moment);
+        if (k < 6 && s[k] > 0.0f && s[k + 1] > 0.0f) /* pair (k, k + 1) mirrors (5 - k, 6 - k) */
+            add_term(f, k >= 3 ? k + 1 : 6 - k, k >= 3 ? 1.0f : -1.0f, -1.0f,
+                     minf(s[k], s[k + 1]), &area, &moment);
+    }
+    return moment / area;
+}

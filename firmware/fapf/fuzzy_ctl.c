@@ -1,0 +1,49 @@
+#include "fuzzy_ctl.h"
+
+#include "odometry.h"
+
+static float clip(float v, float limit) { return v > limit ? limit : (v < -limit ? -limit : v); }
+
+/* The shape parameters of one variable: c3, r2, r1 follow each other in params.def. */
+static flc_shape_t shape(const float p[PARAM_COUNT], int c3_index)
+{
+    flc_shape_t s = {p[c3_index], p[c3_index + 1], p[c3_index + 2]};
+    return s;
+}
+
+void fuzzy_ctl_reset(fuzzy_ctl_t *c, const float p[PARAM_COUNT])
+{
+    float steep = p[PARAM_STEEPNESS];
+    flc_build(&c->velocity, shape(p, PARAM_VELOCITY_E_C3), shape(p, PARAM_VELOCITY_DE_C3),
+              shape(p, PARAM_VELOCITY_U_C3), steep);
+    flc_build(&c->azimuth, shape(p, PARAM_AZIMUTH_E_C3), shape(p, PARAM_AZIMUTH_DE_C3),
+              shape(p, PARAM_AZIMUTH_U_C3), steep);
+    c->started = 0;
+}
+
+void fuzzy_ctl_step(fuzzy_ctl_t *c, const float p[PARAM_COUNT], float v_ref, float theta_ref,
+                    float v, float theta, float dt, float torque[2])
+{
+    float error[2] = {v_ref - v, wrap_angle(theta_ref - theta)};
+    float change[2] = {0.0f, 0.0f};
+    if (c->started) {
+        change[0] = error[0] - c->previous[0];
+        change[1] = wrap_angle(error[1] - c->previous[1]);
+    }
+    c->previous[0] = error[0];
+    c->previous[1] = error[1];
+    c->started = 1;
+    float u_v = p[PARAM_VELOCITY_K_U] *
+                flc_eval(&c->velocity, clip(p[PARAM_VELOCITY_K_E] * error[0], 1.0f),
+                         clip(p[PARAM_VELOCITY_K_DE] / dt * change[0], 1.0f));
+    float u_t = p[PARAM_AZIMUTH_K_U] *
+                flc_eval(&c->azimuth, clip(p[PARAM_AZIMUTH_K_E] * error[1], 1.0f),
+                         clip(p[PARAM_AZIMUTH_K_DE] / dt * change[1], 1.0f));
+    /* the turning part gets only the torque the forward (braking) part leaves free */
+    float limit = p[PARAM_TAU_MAX];
+    float forward = clip(u_v, limit);
+    float spare = limit - (forward < 0.0f ? -forward : forward);
+    float turning = clip(u_t, spare);
+    torque[0] = forward + turning;
+    torque[1] = forward - turning;
+}

@@ -1,0 +1,35 @@
+/* FAPF-FC on board (MODE_ONBOARD): odometry pose and IR distances -> FAPF planner -> the two
+   fuzzy PD controllers -> signed PWM duty, torque / tau_max. */
+#ifndef FAPF_NAV_H
+#define FAPF_NAV_H
+
+#include <stdint.h>
+
+#include "fapf.h"
+#include "fuzzy_ctl.h"
+#include "odometry.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+    fapf_t planner;
+    fuzzy_ctl_t control;
+    float v;         /* low-passed speed from the encoders, m/s (as the serial robot's) */
+    fapf_out_t ref;  /* the last reference, for tests */
+} nav_t;
+
+/* A new run: FLC tables from the current parameters, planner and filters reset. */
+void nav_start(nav_t *n, const float p[PARAM_COUNT]);
+
+/* One control period of dt s in which the robot's centre moved `moved` metres; duty right, left. */
+void nav_step(nav_t *n, const float p[PARAM_COUNT], const pose_t *pose,
+              const uint16_t ir_mm[IR_COUNT], float goal_x, float goal_y, float moved, float dt,
+              float duty[2]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
