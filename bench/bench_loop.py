@@ -8,6 +8,7 @@ Run: python bench/bench_loop.py
 
 from __future__ import annotations
 
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -24,11 +25,17 @@ STEPS = 2000  # control periods per timed run (100 s of simulated time at dt = 0
 def scenario():
     rng = np.random.default_rng(0)
     centres = rng.uniform([2, -8], [38, 8], (20, 2))
-    return parse_scenario({
-        "name": "bench", "bounds": [-5, -12, 45, 12], "time_limit": STEPS * 0.05,
-        "start": {"pose": [0, 0, 0]}, "goal": {"position": [40, 0]},
-        "circles": [{"center": c.tolist(), "radius": 0.4} for c in centres],
-    }, "bench")
+    return parse_scenario(
+        {
+            "name": "bench",
+            "bounds": [-5, -12, 45, 12],
+            "time_limit": STEPS * 0.05,
+            "start": {"pose": [0, 0, 0]},
+            "goal": {"position": [40, 0]},
+            "circles": [{"center": c.tolist(), "radius": 0.4} for c in centres],
+        },
+        "bench",
+    )
 
 
 def fapf_steps_per_second(batch: int, repeats: int = 3) -> float:
@@ -36,8 +43,10 @@ def fapf_steps_per_second(batch: int, repeats: int = 3) -> float:
     best = np.inf
     for _ in range(repeats):
         seeds = list(range(batch))
-        plugins = [make(kind, name, [{}] * batch, seed=seeds)
-                   for kind, name in (("robot", "sim"), ("planner", "mapf"), ("controller", "pid"))]
+        plugins = [
+            make(kind, name, [{}] * batch, seed=seeds)
+            for kind, name in (("robot", "sim"), ("planner", "mapf"), ("controller", "pid"))
+        ]
         # a goal at 40 m and 100 s: every episode runs all STEPS periods (or is still stepped)
         start = time.perf_counter()
         result = run_episode(sc, *plugins, LoopSettings(record=False, stall_time=1e9))
@@ -103,6 +112,7 @@ def main() -> None:
     print(f"| fapf, one episode (B = 1) | {single:,.0f} |")
     print(f"| fapf, batched (B = 256) | {batched:,.0f} |")
     print(f"| ir-sim 2.12, one robot | {peer:,.0f} |" if peer else "| ir-sim | not installed |")
+    print(f"\nload average during the run: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
 if __name__ == "__main__":

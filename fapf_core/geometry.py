@@ -18,7 +18,11 @@ def circle_gaps(points: Array, circles: Array) -> tuple[Array, Array, Array]:
     """Offsets point -> centre dx, dy (N, B) and signed surface distances (N, B) to circles."""
     dx = circles[:, 0:1] - points[:, 0]
     dy = circles[:, 1:2] - points[:, 1]
-    return dx, dy, np.sqrt(dx * dx + dy * dy) - circles[:, 2:3]  # sqrt: SIMD, hypot is not
+    gap = dx * dx
+    gap += dy * dy
+    np.sqrt(gap, out=gap)  # sqrt is vectorised, hypot is not
+    gap -= circles[:, 2:3]
+    return dx, dy, gap
 
 
 def cast_circles(
@@ -33,9 +37,10 @@ def cast_circles(
     """
     hit = np.full(cos.shape, np.inf)
     dx, dy, gap = gaps
-    n, b = np.nonzero(gap <= max_range)
-    if len(b) == 0:
+    pairs = np.flatnonzero(gap <= max_range)  # 1-D nonzero is much cheaper than 2-D
+    if len(pairs) == 0:
         return hit
+    n, b = np.divmod(pairs, gap.shape[1])
     ox, oy, c, s = dx[n, b, None], dy[n, b, None], cos[b], sin[b]  # (P, 1), (P, K)
     proj = c * ox + s * oy  # distance along the ray to the centre's foot point
     miss = c * oy - s * ox  # perpendicular distance of the centre from the ray
