@@ -211,6 +211,11 @@ def test_fast_path_is_batch_invariant():
         assert np.array_equal(alone(e[i : i + 1], de[i : i + 1]), together[i : i + 1])
     shared = pd_flc(*[c[:1] for c in sets])
     assert np.array_equal(shared(e[pick == 0], de[pick == 0]), together[pick == 0])
+    # a long batch: np.interp then precomputes its slopes, and the results must not change
+    x = rng.uniform(-1, 1, (2, 40_000))
+    assert np.array_equal(
+        shared(*x)[::4000], [shared(*x[:, i : i + 1])[0] for i in range(0, 40_000, 4000)]
+    )
 
 
 def test_fast_path_with_gaussian_inputs_many_labels_active():

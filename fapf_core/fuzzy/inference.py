@@ -28,6 +28,7 @@ from .variables import Ramps, Variable
 
 Array = np.ndarray
 Path = Literal["auto", "general", "fast"]
+REDUCEAT_BELOW = 64  # batch size from which the strongest rule per label is found block by block
 
 
 class Mamdani:
@@ -68,6 +69,8 @@ class Mamdani:
             starts = np.cumsum([0, *sizes[:-1]])
             self._antecedents = [a + n for a, n in zip(self._antecedents, starts, strict=True)]
         self._present, self._starts = np.unique(rules.consequents[order], return_index=True)
+        ends = [*self._starts[1:].tolist(), len(order)]
+        self._blocks = list(zip(self._present.tolist(), self._starts.tolist(), ends, strict=True))
         self._fast: CentroidTables | None = None
         if defuzz == "centroid" and len(output.labels) <= MAX_LABELS:
             self._fast = self._centroid_tables()
@@ -108,11 +111,12 @@ class Mamdani:
     def strengths(self, *x: Array) -> Array:
         """Strength of every output label (B, K) for inputs x: the strongest rule concluding it."""
         alpha = self._fire(*x)
-        top = np.maximum.reduceat(alpha, self._starts, axis=0)
-        if len(self._present) == len(self.output.labels):
-            return top.T
-        s = np.zeros((len(self.output.labels), alpha.shape[1]))
-        s[self._present] = top
+        k = len(self.output.labels)
+        if alpha.shape[1] < REDUCEAT_BELOW and len(self._present) == k:
+            return np.maximum.reduceat(alpha, self._starts, axis=0).T  # one call; max is exact
+        s = np.zeros((k, alpha.shape[1]))
+        for label, lo, hi in self._blocks:  # on long rows ~10x faster than reduceat on axis 0
+            np.max(alpha[lo:hi], axis=0, out=s[label])
         return s.T
 
     def aggregate(self, s: Array) -> Array:
