@@ -92,8 +92,8 @@ def test_per_item_parameters_match_single_runs():
         sl = slice(i, i + 1)
         first = _step(one, v_ref[sl], th_ref[sl], v[sl], th[sl])
         second = _step(one, v_ref[sl], th_ref[sl], v[sl] + 0.05, th[sl] + 0.02)
-        assert np.allclose(first, together[0][sl], atol=1e-9)
-        assert np.allclose(second, together[1][sl], atol=1e-9)
+        assert np.array_equal(first, together[0][sl])
+        assert np.array_equal(second, together[1][sl])
     assert not np.allclose(together[0][0], together[0][1])
 
 

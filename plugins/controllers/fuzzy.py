@@ -7,7 +7,8 @@ u_l = u_v - u_theta, saturated at the robot's tau_max with the forward (braking)
 
 Batch invariance: both FLCs use the toolkit's fast centroid with tables per distinct parameter
 set, so an episode's commands are bit-identical whatever else is in its batch (a PSO swarm
-evaluates its particles in one batch).  The FLCs are built at the first reset and kept.
+evaluates its particles in one batch).  The two FLCs are evaluated as one of 2B items (same
+rule table, per-item MFs), built at the first reset and kept.
 
 The 24 tunable parameters (our interpretation, paper-notes §6.2): per FLC the gains k_e, k_de,
 k_u and, for each of e, de, u, three numbers giving the label centres 0 < c1 < c2 < c3 <= 1:
