@@ -34,3 +34,15 @@ void host_board_outputs(const board_t *b, int16_t out[4])
     int16_t v[4] = {b->pwm_right, b->pwm_left, b->mode, b->flags};
     memcpy(out, v, sizeof v);
 }
+
+size_t host_flc_size(void) { return sizeof(flc_t); }
+size_t host_fapf_size(void) { return sizeof(fapf_t); }
+size_t host_fuzzy_ctl_size(void) { return sizeof(fuzzy_ctl_t); }
+
+/* The reference of the last on-board step: v, theta, risk. */
+void host_board_reference(const board_t *b, float out[3])
+{
+    const fapf_out_t *r = &b->nav.ref;
+    float v[3] = {r->v, r->theta, r->risk};
+    memcpy(out, v, sizeof v);
+}

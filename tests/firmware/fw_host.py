@@ -12,6 +12,25 @@ class BoardInputs(C.Structure):
     _fields_ = [("enc_right", C.c_int32), ("enc_left", C.c_int32), ("ir_mv", C.c_uint16 * 5)]
 
 
+class FlcShape(C.Structure):
+    _fields_ = [("c3", C.c_float), ("r2", C.c_float), ("r1", C.c_float)]
+
+
+class ApfObs(C.Structure):
+    _fields_ = [("x", C.c_float), ("y", C.c_float), ("theta", C.c_float),
+                ("cos_theta", C.c_float), ("sin_theta", C.c_float), ("ir", C.c_float * 5),
+                ("goal_x", C.c_float), ("goal_y", C.c_float)]
+
+
+class ApfOut(C.Structure):
+    _fields_ = [("v", C.c_float), ("theta", C.c_float), ("fx", C.c_float), ("fy", C.c_float),
+                ("force", C.c_float), ("obstacles", C.c_uint8)]
+
+
+class FapfOut(C.Structure):
+    _fields_ = [("v", C.c_float), ("theta", C.c_float), ("risk", C.c_float)]
+
+
 class HostLib:
     def __init__(self, path: Path) -> None:
         self.lib = lib = C.CDLL(str(path))
@@ -38,6 +57,21 @@ class HostLib:
         lib.board_control_step.argtypes = [C.c_void_p, C.POINTER(BoardInputs), C.c_uint32]
         lib.board_tx_take.restype = C.c_size_t
         lib.board_tx_take.argtypes = [C.c_void_p, C.c_void_p, C.c_size_t]
+        # FAPF-FC
+        for name in ("host_flc_size", "host_fapf_size", "host_fuzzy_ctl_size"):
+            getattr(lib, name).restype = C.c_size_t
+        lib.flc_build.argtypes = [C.c_void_p, FlcShape, FlcShape, FlcShape, C.c_float]
+        lib.flc_eval.restype = C.c_float
+        lib.flc_eval.argtypes = [C.c_void_p, C.c_float, C.c_float]
+        for name in ("avoid_risk", "avoid_turn", "avoid_speed"):
+            getattr(lib, name).restype = C.c_float
+            getattr(lib, name).argtypes = [C.c_float, C.c_float]
+        lib.params_set.argtypes = [C.c_void_p, C.c_uint8, C.c_float]
+        lib.apf_plan.argtypes = [C.c_void_p, C.POINTER(ApfObs), C.POINTER(ApfOut)]
+        lib.fapf_plan.argtypes = [C.c_void_p, C.c_void_p, C.POINTER(ApfObs), C.c_float,
+                                  C.POINTER(FapfOut)]
+        lib.fuzzy_ctl_reset.argtypes = [C.c_void_p, C.c_void_p]
+        lib.fuzzy_ctl_step.argtypes = [C.c_void_p, C.c_void_p, *[C.c_float] * 5, C.c_void_p]
 
     def crc16(self, data: bytes) -> int:
         return self.lib.crc16(data, len(data))
@@ -56,6 +90,20 @@ class HostLib:
         out = C.create_string_buffer(MAX_WIRE)
         n = self.lib.frame_encode(version, type_, seq, payload, len(payload), out)
         return out.raw[:n]
+
+    def params(self, **values: float) -> C.Array:
+        """The board's parameter table: defaults, then `values` by name through params_set."""
+        table = (C.c_float * 64)()
+        self.lib.params_defaults(table)
+        index = {}
+        i = 0
+        while (name := self.lib.params_name(i)) is not None:
+            index[name.decode()] = i
+            i += 1
+        for name, value in values.items():
+            if self.lib.params_set(table, index[name], value) != 0:
+                raise ValueError(f"params_set refused {name} = {value}")
+        return table
 
     def parser(self) -> Parser:
         return Parser(self.lib)
