@@ -95,7 +95,10 @@ def search_space(
             known = f"{did_you_mean(role, ROLES)}; roles: {', '.join(ROLES)}"
             raise ConfigError("--tune", item, f"unknown role {role!r}{known}")
         model = get_registry().get(role, plugins[role]).Params
-        specs = tunable_specs(model, [name] if name else None)
+        try:
+            specs = tunable_specs(model, [name] if name else None)
+        except ConfigError as exc:
+            raise ConfigError("--tune", item, f"{role} {plugins[role]!r}: {exc.reason}") from None
         if not specs:
             raise ConfigError("--tune", item, f"{role} {plugins[role]!r} has no tunable parameter")
         chosen += [(role, s) for s in specs]

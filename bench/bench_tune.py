@@ -1,0 +1,120 @@
+"""Benchmark `fapf tune`: wall time of tuning the 24 FLC parameters (FAPF-FC on the U-shape).
+
+The issue's case: PSO with 30 particles x 50 iterations, one episode seed (one rollout of
+B = 30 episodes per iteration), every tunable parameter of the `fuzzy` controller, planner
+`fapf`, default objective weights; target <= 10 s on the 2-core machine.  The plugins' methods
+are wrapped with timers (about 1 us per call, well under 1 % here) to show where the time goes:
+robot sensing and stepping, planner, controller, the rest of the loop (metrics, stall and end
+checks), plugin construction and reset, and the optimiser's ask/tell.
+
+    .venv/bin/python bench/bench_tune.py [--iterations 50] [--swarm 30] [--scenario ushape]
+
+Prints Markdown tables.  Fewer iterations give a quicker, rougher figure (per iteration times
+are reported too).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import platform
+import time
+from collections import defaultdict
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import fapf_core.objective as objective_module
+from fapf_core.registry import get_registry
+from fapf_core.tune import tune
+
+TIMES: dict[str, float] = defaultdict(float)
+CALLS: dict[str, int] = defaultdict(int)
+
+
+def _timed(label: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        start = time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            TIMES[label] += time.perf_counter() - start
+            CALLS[label] += 1
+
+    return wrapper
+
+
+@contextmanager
+def instrumented(planner: str, controller: str, optimizer: str) -> Iterator[None]:
+    """Wrap the plugin methods and the objective's rollout/construction with timers."""
+    reg = get_registry()
+    targets = [
+        (reg.get("robot", "sim"), "sense", "robot sense"),
+        (reg.get("robot", "sim"), "act", "robot act"),
+        (reg.get("planner", planner), "plan", "planner plan"),
+        (reg.get("controller", controller), "control", "controller control"),
+        (reg.get("optimizer", optimizer), "ask", "optimiser ask"),
+        (reg.get("optimizer", optimizer), "tell", "optimiser tell"),
+        (objective_module, "run_episode", "rollout (run_episode)"),
+        (objective_module, "make", "plugin construction"),
+    ]
+    saved = [(owner, name, getattr(owner, name)) for owner, name, _ in targets]
+    for owner, name, label in targets:
+        setattr(owner, name, _timed(label, getattr(owner, name)))
+    try:
+        yield
+    finally:
+        for owner, name, original in saved:
+            setattr(owner, name, original)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--iterations", type=int, default=50)
+    ap.add_argument("--swarm", type=int, default=30)
+    ap.add_argument("--scenario", default="ushape")
+    args = ap.parse_args()
+    planner, controller = "fapf", "fuzzy"
+    start = time.perf_counter()
+    with instrumented(planner, controller, "pso"):
+        result = tune(
+            [args.scenario],
+            {"planner": planner, "controller": controller},
+            names=["controller"],
+            seeds=[0],
+            settings={"swarm_size": args.swarm},
+            iterations=args.iterations,
+            progress=True,
+        )
+    wall = time.perf_counter() - start
+    _report(args, result, wall)
+
+
+def _report(args: argparse.Namespace, result: Any, wall: float) -> None:
+    it = result.optimum.iterations
+    steps = CALLS["controller control"]  # one call per loop period, for the whole batch
+    loop = TIMES["rollout (run_episode)"]
+    parts = ["robot sense", "robot act", "planner plan", "controller control"]
+    rest = loop - sum(TIMES[p] for p in parts)
+    print(f"\n{platform.processor() or platform.machine()}, Python {platform.python_version()}")
+    dims, n = len(result.optimum.x), args.swarm
+    print(f"\nTuning the {dims} `fuzzy` parameters, FAPF-FC on `{args.scenario}`,")
+    print(f"PSO {n} particles x {it} iterations, one seed (B = {n} per rollout)\n")
+    print("| measure | value |\n|---|---|")
+    print(f"| wall time | {wall:.1f} s (target <= 10 s) |")
+    print(f"| per iteration | {wall / it:.2f} s |")
+    print(f"| loop periods per iteration (batch of {args.swarm}) | {steps / it:.0f} |")
+    print(f"| per loop period (whole batch) | {1e3 * loop / max(steps, 1):.2f} ms |")
+    base, best = result.baseline["fitness"], result.best["fitness"]
+    print(f"| fitness base -> best | {base:.4f} -> {best:.4f} |")
+    print("\n| where the time goes | s | share |\n|---|---|---|")
+    rows = [(p, TIMES[p]) for p in parts] + [("loop rest (metrics, stall, endings)", rest)]
+    rows += [(k, TIMES[k]) for k in ("plugin construction", "optimiser ask", "optimiser tell")]
+    rows.append(("other (objective, bookkeeping)", wall - loop - sum(t for _, t in rows[-3:])))
+    for label, seconds in rows:
+        print(f"| {label} | {seconds:.2f} | {100 * seconds / wall:.1f} % |")
+
+
+if __name__ == "__main__":
+    main()
