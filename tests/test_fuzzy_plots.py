@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from fapf_plugins.controllers.fuzzy import FuzzyController
 from PIL import Image
 
@@ -32,3 +33,29 @@ def test_plots_of_per_item_parameters_pick_the_item(tmp_path):
     assert flc.out_mf.shape[0] == 2
     _is_real_png(plot_surface(flc, tmp_path / "s.png", n=9, item=1))
     _is_real_png(plot_activations(flc, 0.1, 0.1, tmp_path / "a.png", item=1))
+
+
+def test_rule_activations_at_a_step_of_an_episode(tmp_path):
+    """The heatmaps show the inputs the controller really saw at that step."""
+    from fapf_core.build import make
+    from fapf_core.episode import run_episode
+    from fapf_core.scenario import load_scenario
+
+    robot, planner = make("robot", "sim", [{}]), make("planner", "fapf", [{}])
+    controller = make("controller", "fuzzy", [{}])
+    result = run_episode(load_scenario("gnron"), robot, planner, controller)
+    step = 100
+    inputs = controller.inputs_at(result.trajectory, step)
+    e_v, de_v = inputs["velocity"]
+    # at steady cruise the velocity error is small; the inputs are normalised to [-1, 1]
+    assert abs(e_v[0]) < 0.5 and -1 <= de_v[0] <= 1
+    k_e = controller.params[0].azimuth_k_e
+    tr = result.trajectory
+    heading_error = tr["theta_ref"][step, 0] - tr["odom"][step, 0, 2]
+    assert inputs["azimuth"][0][0] == pytest.approx(np.clip(k_e * heading_error, -1, 1))
+    paths = controller.plot_activations_at(result.trajectory, step, tmp_path)
+    assert [p.name for p in paths] == [
+        "activations_velocity_step100.png",
+        "activations_azimuth_step100.png",
+    ]
+    assert all(p.stat().st_size > 20_000 for p in paths)

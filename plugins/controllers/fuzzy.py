@@ -19,15 +19,18 @@ sample all of them independently and every point is an ordered, valid set of MFs
 from __future__ import annotations
 
 from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 
 from fapf_core.fuzzy.inference import Mamdani
 from fapf_core.fuzzy.pd import centres_from_ratios, pd_flc
+from fapf_core.fuzzy.plots import plot_activations
 from fapf_core.interfaces import Command, Context, Controller, Observation, Reference
 from fapf_core.mathutil import mix_saturated, wrap
 from fapf_core.params import Params, param
 
+Array = np.ndarray
 FLCS = ("velocity", "azimuth")
 VARIABLES = ("e", "de", "u")
 
@@ -126,15 +129,64 @@ class FuzzyController(Controller):
         self.previous: np.ndarray | None = None
 
     def control(self, ref: Reference, obs: Observation) -> Command:
-        # (2B,): velocity errors, then heading errors
-        error = np.concatenate((ref.v - obs.velocity[:, 0], wrap(ref.theta - obs.pose[:, 2])))
-        if self.previous is None:
-            change = np.zeros_like(error)
-        else:
-            change = error - self.previous
-            change[self.batch :] = wrap(change[self.batch :])
+        error = self._error(ref.v, obs.velocity[:, 0], ref.theta, obs.pose[:, 2])
+        e, de = self._normalised(error, self.previous)
         self.previous = error
-        e = np.minimum(np.maximum(self.k_e * error, -1.0), 1.0)
-        de = np.minimum(np.maximum(self.k_de_per_dt * change, -1.0), 1.0)
         u = self.k_u * self.flc(e, de)
         return Command(mix_saturated(u[: self.batch], u[self.batch :], self.limit), "torque")
+
+    def _error(self, v_ref: Array, v: Array, theta_ref: Array, theta: Array) -> Array:
+        """(2B,): velocity errors, then heading errors."""
+        return np.concatenate((v_ref - v, wrap(theta_ref - theta)))
+
+    def _normalised(self, error: Array, previous: Array | None) -> tuple[Array, Array]:
+        """The FLC inputs E = sat(k_e e), DE = sat(k_de de/dt), each (2B,)."""
+        if previous is None:
+            change = np.zeros_like(error)
+        else:
+            change = error - previous
+            change[self.batch :] = wrap(change[self.batch :])
+        e = np.minimum(np.maximum(self.k_e * error, -1.0), 1.0)
+        de = np.minimum(np.maximum(self.k_de_per_dt * change, -1.0), 1.0)
+        return e, de
+
+    def inputs_at(self, trajectory: dict[str, Array], step: int) -> dict[str, tuple[Array, Array]]:
+        """The (E, DE) each FLC saw at `step` of a recorded episode run with this controller."""
+
+        def error(k: int) -> Array:
+            return self._error(
+                trajectory["v_ref"][k],
+                trajectory["velocity"][k, :, 0],
+                trajectory["theta_ref"][k],
+                trajectory["odom"][k, :, 2],
+            )
+
+        e, de = self._normalised(error(step), error(step - 1) if step > 0 else None)
+        return {
+            role: (
+                e[i * self.batch : (i + 1) * self.batch],
+                de[i * self.batch : (i + 1) * self.batch],
+            )
+            for i, role in enumerate(FLCS)
+        }
+
+    def plot_activations_at(
+        self, trajectory: dict[str, Array], step: int, folder: str | Path, episode: int = 0
+    ) -> list[Path]:
+        """Rule-activation heatmaps of both FLCs at one step of a recorded episode."""
+        t = float(trajectory["t"][step, episode])
+        paths = []
+        for role, (e, de) in self.inputs_at(trajectory, step).items():
+            path = Path(folder) / f"activations_{role}_step{step}.png"
+            title = f"{role} FLC at t = {t:.2f} s: E = {e[episode]:.2f}, DE = {de[episode]:.2f}"
+            paths.append(
+                plot_activations(
+                    self.build(role),
+                    float(e[episode]),
+                    float(de[episode]),
+                    path,
+                    title=title,
+                    item=episode,
+                )
+            )
+        return paths
