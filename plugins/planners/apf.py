@@ -93,10 +93,11 @@ class PotentialField(Planner):
     def _sensor_layout(self, angles: Array) -> tuple[Array, Array]:
         """cos and sin (B, K) of the sensor directions relative to the heading.
 
-        Recomputed only when the robot hands over another angle array, or a writeable one
-        (a read-only array cannot have changed since).
+        Reused while the robot hands over the same read-only array that owns its data (the
+        sim does: a fixed layout per episode); recomputed for any other array.
         """
-        if angles is not self._layout_angles or angles.flags.writeable:
+        fixed = not angles.flags.writeable and angles.base is None
+        if not fixed or angles is not self._layout_angles:
             self._layout, self._layout_angles = (np.cos(angles), np.sin(angles)), angles
         return self._layout
 
