@@ -79,6 +79,7 @@ class RobotSpec:
     half_track: Array  # m
     radius: Array  # m, footprint
     accepts: CommandKind
+    accel_max: Array | None = None  # m/s^2, full-torque acceleration (braking); None: unknown
 
 
 @dataclass(frozen=True)

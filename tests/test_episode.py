@@ -40,7 +40,7 @@ def test_open_field_reaches_goal_on_a_straight_line():
         (field(goal=(14.0, 0.0)), {}, "out_of_bounds"),
         (
             field(walls=[{"start": [3, -3], "end": [3, 3], "thickness": 0.2}]),
-            {"eta": 0.01, "d0": 0.1},
+            {"eta": 0.01, "d0": 0.1, "brake_fraction": 0.0},
             "collision",
         ),
         ("fig13a", {}, "stall"),
@@ -89,3 +89,24 @@ def test_heavier_payload_takes_longer_to_reach_the_goal():
     result = episode(field(), batch=2, robot_params=[{}, {"payload_mass": 50.0}], record=False)
     assert result.metrics["success"].all()
     assert result.metrics["time"][1] > result.metrics["time"][0]
+
+
+def test_braking_limit_stops_a_heavy_robot_short_of_a_wall():
+    """With a 50 kg load the robot decelerates 6x slower; planning the speed with it (and a
+    velocity loop stiff enough for that mass) stops it short of a wall it would hit."""
+    wall = field(walls=[{"start": [3, -3], "end": [3, 3], "thickness": 0.2}], time_limit=40.0)
+    params = [{"eta": 0.01, "d0": 0.1, "brake_fraction": f} for f in (0.0, 0.5)]
+    result = episode(
+        wall,
+        batch=2,
+        robot_params={"payload_mass": 50.0},
+        planner_params=params,
+        controller_params={"kp_velocity": 30.0},
+        record=True,
+    )
+    assert list(result.metrics["reason"]) == ["collision", "stall"]
+    assert result.metrics["min_clearance"][1] > 0
+    tr = result.trajectory
+    a = 2 * 1.87 / (60.0 * 0.3)
+    profile = np.sqrt(2 * 0.5 * a * np.maximum(tr["ir"][:, 1, 0] - 0.05, 0))
+    assert np.all(tr["v_ref"][:, 1] <= profile + 1e-12)

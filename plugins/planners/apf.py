@@ -36,6 +36,16 @@ class APFParams(Params):
     aggregate: Literal["sum", "nearest"] = param(
         "sum", description="repulsion summed over sensed points, or from the nearest only"
     )
+    brake_fraction: float = param(
+        0.5,
+        lo=0.0,
+        hi=1.0,
+        description="plan to stop in front of obstacles using this share of the robot's "
+        "full-torque deceleration (0: no braking limit)",
+    )
+    stop_distance: float = param(
+        0.05, lo=0.0, hi=1.0, unit="m", description="clearance left when braking to a stop"
+    )
 
 
 class ModifiedAPFParams(APFParams):
@@ -77,8 +87,21 @@ class PotentialField(Planner):
         magnitude = np.hypot(force_x, force_y)
         speed = np.minimum(self.ctx.spec.v_max, self.p.speed_gain * magnitude)
         speed *= np.maximum(np.cos(theta - obs.pose[:, 2]), 0.0)  # cos needs no angle wrap
+        speed = np.minimum(speed, self.braking_speed(obs))
         obstacles = np.add.reduce(keep, axis=1, dtype=int)
         return Reference(speed, theta, {"force": magnitude, "obstacles": obstacles})
+
+    def braking_speed(self, obs: Observation) -> Array:
+        """The speed from which the robot can still stop short of what its forward rays see:
+        v = sqrt(2 f a (d - stop_distance)), a the full-torque deceleration, f brake_fraction.
+        Our addition [RECON]: without it a heavy robot (the paper's 50 kg load) overruns."""
+        a = self.ctx.spec.accel_max
+        if a is None:
+            return np.full(len(obs.ir), np.inf)
+        ahead = obs.ir[:, np.abs(obs.ir_angles[0]) <= np.pi / 4 + 1e-9].min(axis=1)
+        room = np.maximum(ahead - self.p.stop_distance, 0.0)
+        limit = np.sqrt(2.0 * self.p.brake_fraction * a * room)
+        return np.where(self.p.brake_fraction > 0, limit, np.inf)
 
     def _obstacles(self, obs: Observation) -> tuple[Array, Array, Array]:
         """Distances robot surface -> obstacle (B, K) and unit vectors robot -> obstacle (x, y)."""

@@ -115,7 +115,7 @@ class FAPF(ModifiedAPF):
         self.hold = wrap(heading + lead)
         theta = np.where(avoiding, self.hold, apf.theta)
         v_avoid = speed * self.ctx.spec.v_max * np.maximum(np.cos(lead), 0.0)
-        v = np.where(avoiding, v_avoid, apf.v)
+        v = np.where(avoiding, np.minimum(v_avoid, self.braking_speed(obs)), apf.v)
         return Reference(v, theta, {**apf.extras, "risk": risk, "side": self.side.copy()})
 
     @staticmethod

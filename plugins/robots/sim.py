@@ -120,6 +120,12 @@ def discretise(p: Any, dt: float) -> tuple[np.ndarray, np.ndarray]:
     return ad, bd
 
 
+def accel_max(p: Any) -> np.ndarray:
+    """Linear acceleration (or braking) with both wheels at full torque, (B,) m/s^2."""
+    mass = p.mass + p.payload_mass
+    return 2 * p.tau_max * p.wheel_radius / (mass * p.wheel_radius**2 + 2 * p.wheel_inertia)
+
+
 class SimRobot(Robot):
     """Differential drive with IR sensors, encoders and odometry, in a simulated world.
 
@@ -154,6 +160,7 @@ class SimRobot(Robot):
             p.half_track,
             p.footprint_radius,
             "torque" if self.model == "dynamic" else "wheel_speed",
+            accel_max(p),
         )
         self._constants(p)
         self._scan()
