@@ -38,7 +38,7 @@ def sizes(elf: Path) -> tuple[int, int]:
 def control_steps(harness: Path, elf: Path, seconds: float) -> tuple[int, int, int]:
     """Drive in host mode with moving wheels and obstacles in view; return (steps, last, worst)."""
     with EmulatedBoard(harness, elf) as board:
-        board.run_ms(20)
+        board.boot()
         for ch, d in enumerate((0.3, 0.5, 0.7, 0.2, 0.4)):
             board.set_adc(ch, distance_to_mv(d))
         board.send(sl.Msg.HELLO)

@@ -76,8 +76,12 @@ static void on_start(board_t *b, const frame_t *f)
     else if (mode == MODE_ONBOARD && !(b->flags & FLAG_GOAL_SET))
         nack(b, f, NACK_STATE, 0); /* nowhere to go */
     else {
-        if (mode == MODE_ONBOARD)
-            nav_start(&b->nav, b->params); /* about 0.1 s: the FLC tables */
+        if (mode == MODE_ONBOARD) {
+            nav_start(&b->nav, b->params, b->flc_stale);
+            /* deaf while it built the tables: the watchdog window starts after them */
+            b->watchdog_restart = b->flc_stale;
+            b->flc_stale = 0;
+        }
         b->flags &= (uint8_t)~FLAG_WATCHDOG;
         b->mode = mode;
         b->pwm_right = b->pwm_left = 0;
@@ -97,10 +101,13 @@ static void on_wheel_command(board_t *b, const frame_t *f)
 
 static void on_set_param(board_t *b, const frame_t *f)
 {
-    if (params_set(b->params, f->payload[0], le_getf(f->payload + 1)) == 0)
+    uint8_t index = f->payload[0];
+    if (params_set(b->params, index, le_getf(f->payload + 1)) == 0) {
+        b->flc_stale |= index >= PARAM_VELOCITY_E_C3 && index <= PARAM_STEEPNESS;
         ack(b, f);
+    }
     else
-        nack(b, f, NACK_BAD_VALUE, f->payload[0]);
+        nack(b, f, NACK_BAD_VALUE, index);
 }
 
 static void on_set_goal(board_t *b, const frame_t *f)
@@ -175,6 +182,7 @@ void board_init(board_t *b, uint32_t now_ms)
     b->now_ms = b->last_valid_ms = now_ms;
     for (int i = 0; i < IR_COUNT; i++)
         b->ir_mm[i] = IR_MAX_MM;
+    b->flc_stale = 1; /* the FLC tables are built at the first START(ONBOARD) */
     hello_reply(b);
 }
 
@@ -188,6 +196,10 @@ void board_poll(board_t *b, uint32_t now_ms)
 {
     uint32_t timeout_ms = (uint32_t)(b->params[PARAM_WATCHDOG_S] * 1000.0f);
     b->now_ms = now_ms;
+    if (b->watchdog_restart) {
+        b->last_valid_ms = now_ms;
+        b->watchdog_restart = 0;
+    }
     if (b->mode != MODE_IDLE && now_ms - b->last_valid_ms >= timeout_ms) {
         stop_motors(b);
         b->flags |= FLAG_WATCHDOG;

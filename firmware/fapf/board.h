@@ -38,7 +38,9 @@ typedef struct {
     pose_t pose;
     int32_t enc_right, enc_left; /* counts at the last control step */
     uint16_t ir_mm[IR_COUNT];
-    nav_t nav; /* FAPF-FC in MODE_ONBOARD */
+    nav_t nav;         /* FAPF-FC in MODE_ONBOARD */
+    uint8_t flc_stale;        /* an FLC shape parameter changed since the tables were built */
+    uint8_t watchdog_restart; /* the next poll restarts the watchdog window (after a build) */
 } board_t;
 
 /* Resets everything and queues a HELLO_REPLY that announces the (re)boot. */

@@ -34,10 +34,17 @@ static void centres(flc_shape_t s, float c[7])
 /* The first level at or above g: the bucket whose points lie below every higher level. */
 static int bucket(float g)
 {
-    int j = 0;
-    while (j < FLC_LEVELS - 1 && g > levels[j])
-        j++;
-    return j;
+    int lo = 0, hi = FLC_LEVELS - 1; /* levels[lo] < g <= levels[hi], or g == 0 */
+    if (g <= 0.0f)
+        return 0;
+    while (hi - lo > 1) {
+        int m = (lo + hi) / 2;
+        if (g > levels[m])
+            lo = m;
+        else
+            hi = m;
+    }
+    return hi;
 }
 
 /* Sum over the grid of w min(t, g) at every level t, from per-bucket sums: points in buckets

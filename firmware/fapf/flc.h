@@ -33,7 +33,8 @@ typedef struct {
     float c3, r2, r1;
 } flc_shape_t;
 
-/* Builds the tables (about 0.1 s on the AVR: 300 sigmoids); the output universe is [-1, 1]. */
+/* Builds the tables: about 2.6 M cycles (0.17 s) on the AVR for 404 sigmoids and 707 bucket sums.
+   The output universe is [-1, 1]. */
 void flc_build(flc_t *f, flc_shape_t e, flc_shape_t de, flc_shape_t u, float steepness);
 
 /* Crisp output in [-1, 1] for e, de in [-1, 1] (beyond +-c3 the shoulder labels hold). */

@@ -11,15 +11,16 @@ static flc_shape_t shape(const float p[PARAM_COUNT], int c3_index)
     return s;
 }
 
-void fuzzy_ctl_reset(fuzzy_ctl_t *c, const float p[PARAM_COUNT])
+void fuzzy_ctl_build(fuzzy_ctl_t *c, const float p[PARAM_COUNT])
 {
     float steep = p[PARAM_STEEPNESS];
     flc_build(&c->velocity, shape(p, PARAM_VELOCITY_E_C3), shape(p, PARAM_VELOCITY_DE_C3),
               shape(p, PARAM_VELOCITY_U_C3), steep);
     flc_build(&c->azimuth, shape(p, PARAM_AZIMUTH_E_C3), shape(p, PARAM_AZIMUTH_DE_C3),
               shape(p, PARAM_AZIMUTH_U_C3), steep);
-    c->started = 0;
 }
+
+void fuzzy_ctl_reset(fuzzy_ctl_t *c) { c->started = 0; }
 
 void fuzzy_ctl_step(fuzzy_ctl_t *c, const float p[PARAM_COUNT], float v_ref, float theta_ref,
                     float v, float theta, float dt, float torque[2])

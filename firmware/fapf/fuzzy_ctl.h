@@ -22,8 +22,11 @@ typedef struct {
     uint8_t started;   /* previous is valid */
 } fuzzy_ctl_t;
 
-/* Builds both FLCs from the parameters (shapes and steepness) and forgets the last errors. */
-void fuzzy_ctl_reset(fuzzy_ctl_t *c, const float p[PARAM_COUNT]);
+/* Builds both FLCs' tables from the shape parameters and the steepness (0.33 s on the AVR). */
+void fuzzy_ctl_build(fuzzy_ctl_t *c, const float p[PARAM_COUNT]);
+
+/* Forgets the last errors: the next step has no change of error. */
+void fuzzy_ctl_reset(fuzzy_ctl_t *c);
 
 /* Wheel torques (N m), right then left, for one control period of dt seconds. */
 void fuzzy_ctl_step(fuzzy_ctl_t *c, const float p[PARAM_COUNT], float v_ref, float theta_ref,

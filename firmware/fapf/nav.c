@@ -2,10 +2,12 @@
 
 #include <math.h>
 
-void nav_start(nav_t *n, const float p[PARAM_COUNT])
+void nav_start(nav_t *n, const float p[PARAM_COUNT], int rebuild)
 {
+    if (rebuild)
+        fuzzy_ctl_build(&n->control, p);
+    fuzzy_ctl_reset(&n->control);
     fapf_reset(&n->planner);
-    fuzzy_ctl_reset(&n->control, p);
     n->v = 0.0f;
 }
 

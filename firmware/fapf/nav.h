@@ -20,8 +20,9 @@ typedef struct {
     fapf_out_t ref;  /* the last reference, for tests */
 } nav_t;
 
-/* A new run: FLC tables from the current parameters, planner and filters reset. */
-void nav_start(nav_t *n, const float p[PARAM_COUNT]);
+/* A new run: planner, controllers and filter reset; the FLC tables are rebuilt from the current
+   parameters when `rebuild` (fuzzy_ctl_build: 0.33 s on the AVR, during which the board is deaf). */
+void nav_start(nav_t *n, const float p[PARAM_COUNT], int rebuild);
 
 /* One control period of dt s in which the robot's centre moved `moved` metres; duty right, left. */
 void nav_step(nav_t *n, const float p[PARAM_COUNT], const pose_t *pose,

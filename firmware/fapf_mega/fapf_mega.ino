@@ -66,7 +66,8 @@ void setup()
     attachInterrupt(digitalPinToInterrupt(ENC_RIGHT_A), on_right_pulse, RISING);
     Serial.begin(115200);
     board_init(&board, millis());
-    next_step_ms = millis() + BOARD_PERIOD_MS;
+    // ticks at whole periods since power-on, whatever setup took
+    next_step_ms = (millis() / BOARD_PERIOD_MS + 1) * BOARD_PERIOD_MS;
 }
 
 void loop()
@@ -74,9 +75,12 @@ void loop()
     uint32_t now = millis();
     while (Serial.available() > 0)  // at most the 64 bytes the driver has buffered
         board_receive(&board, (uint8_t)Serial.read(), now);
+    now = millis();  // a START(ONBOARD) may have spent 0.33 s building the FLC tables
     board_poll(&board, now);
     if ((int32_t)(now - next_step_ms) >= 0) {
-        next_step_ms += BOARD_PERIOD_MS;
+        do  // ticks missed while busy are skipped, not caught up in a burst
+            next_step_ms += BOARD_PERIOD_MS;
+        while ((int32_t)(now - next_step_ms) >= 0);
         digitalWrite(STEP_PIN, HIGH);
         board_inputs_t in;
         read_inputs(&in);

@@ -165,6 +165,14 @@ class EmulatedBoard(Harness):
     def run_ms(self, ms: float) -> list[Received]:
         return self.run(round(ms * CYCLES_PER_MS))
 
+    def boot(self, limit_ms: float = 1000.0) -> Received:
+        """Run until the board announces itself (setup builds the FLC tables: about 0.33 s)."""
+        while self.ms < limit_ms:
+            for r in self.run_ms(10):
+                if r.frame.type == sl.Msg.HELLO_REPLY:
+                    return r
+        raise TimeoutError(f"no boot HELLO_REPLY within {limit_ms:g} ms")
+
     # Link.
     def write(self, data: bytes) -> list[Received]:
         """Send raw bytes and run until the board has read and acted on them (their wire time plus

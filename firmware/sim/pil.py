@@ -8,8 +8,11 @@ are then pulsed into the pins, spread evenly over the rest of it, the IR distanc
 its start are set as GP2Y0A21 voltages on A0..A4, and the chip runs to the end of the period.
 
 Periods end OFFSET_MS after the board's 50 ms control tick, when its telemetry (68 bytes, about
-7 ms on the wire) has been sent, so a host that answers each telemetry at once is modelled as
-answering within the same millisecond, and its command applies well before the next tick.
+7 ms on the wire) has been sent after a host-mode control step (2.5 ms; the board's clock starts
+about 1 ms after the chip, once its RAM is initialised), so a host that answers each telemetry at
+once is modelled as answering within the same millisecond, and its command applies well before
+the next tick.  An on-board FAPF-FC step takes about 10 ms, so in onboard mode the telemetry
+lands in the next period and each heartbeat exchange of the serial robot spans two periods.
 
 Everything advances by cycle counts, so an episode is the same whatever the host's speed.  The
 board's UART is a pty behind the symlink `port`; `drop_link_after(step)` pulls the cable there: the
@@ -29,7 +32,7 @@ from fapf_plugins.robots.sim import SimRobot
 
 from fapf_core.interfaces import Command, Truth
 
-OFFSET_MS = 10
+OFFSET_MS = 12
 MAX_INPUT = 64  # bytes per period: the emulated UART's input FIFO
 
 

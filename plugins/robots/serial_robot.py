@@ -5,8 +5,9 @@ one WHEEL_COMMAND (signed PWM duty, right first) and waits for the telemetry tha
 (its `last host seq`), so the loop runs at the board's 50 ms control period and that command
 feeds the board's watchdog.  Torque commands become duty u / tau_max, wheel speeds
 omega * r / v_max (open loop: a DC motor's speed is about proportional to its duty).  Onboard
-mode: the host sends goal, parameters and START(ONBOARD), then a HEARTBEAT per period and logs
-telemetry (this firmware refuses ONBOARD with NACK UNSUPPORTED, raised as BoardRefused).
+mode: the board runs FAPF-FC itself; the host sends goal, parameters (the body's tau_max and v_max,
+and any tuned planner and controller values in `board_params`, by name) and START(ONBOARD), then a
+HEARTBEAT per period, and logs telemetry; the commands `act` gets are not used.
 
 Opening the port resets a Mega (DTR), so the host first waits up to `reset_wait` for the boot
 HELLO_REPLY, then says HELLO (with retries).  A dropped link (a pyserial or OS error) or a board
@@ -338,8 +339,10 @@ class SerialRobot(Robot):
             wheel_radius_m=c.wheel_radius,
             half_track_m=c.half_track,
             counts_per_rev=c.encoder_cpr,
-            **c.board_params,
         )
+        if self.mode == sl.Mode.ONBOARD:  # the body constants FAPF-FC on board needs
+            values |= dict(tau_max_nm=c.tau_max, v_max_mps=c.v_max)
+        values |= c.board_params
         self._commands(
             [
                 (sl.Msg.SET_PARAM, sl.set_param(sl.PARAM_INDEX[k], v), dict(name=k, value=v))
@@ -401,10 +404,9 @@ class SerialRobot(Robot):
 
     def _refusal(self, msg: sl.Msg, fields: dict[str, Any], nack: sl.NackReply) -> str:
         code = sl.Nack(nack.code).name if nack.code in set(sl.Nack) else str(nack.code)
-        hint = "; this firmware cannot run FAPF-FC on board yet, use mode='host'"
         return (
             f"serial robot on {self.cfg.port!r}: the board refused {msg.name} {fields}: NACK"
-            f" {code}, detail {nack.detail}{hint if code == 'UNSUPPORTED' else ''}"
+            f" {code}, detail {nack.detail}"
         )
 
     def _exchange(self, duty: np.ndarray) -> None:

@@ -57,5 +57,5 @@ def board(harness: Path, elf: Path):
     from emulated import EmulatedBoard
 
     with EmulatedBoard(harness, elf) as b:
-        b.run_ms(20)
+        b.boot()
         yield b

@@ -70,7 +70,8 @@ class HostLib:
         lib.apf_plan.argtypes = [C.c_void_p, C.POINTER(ApfObs), C.POINTER(ApfOut)]
         lib.fapf_plan.argtypes = [C.c_void_p, C.c_void_p, C.POINTER(ApfObs), C.c_float,
                                   C.POINTER(FapfOut)]
-        lib.fuzzy_ctl_reset.argtypes = [C.c_void_p, C.c_void_p]
+        lib.fuzzy_ctl_build.argtypes = [C.c_void_p, C.c_void_p]
+        lib.fuzzy_ctl_reset.argtypes = [C.c_void_p]
         lib.fuzzy_ctl_step.argtypes = [C.c_void_p, C.c_void_p, *[C.c_float] * 5, C.c_void_p]
 
     def crc16(self, data: bytes) -> int:

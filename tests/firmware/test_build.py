@@ -18,4 +18,4 @@ def test_elf_fits_with_headroom(elf):
     s = sizes(elf)
     flash, ram = s[".text"] + s[".data"], s[".data"] + s[".bss"]
     assert flash < FLASH // 4
-    assert ram < SRAM // 4  # the rest is stack and room for the on-board planner
+    assert ram < SRAM // 2  # the rest is stack; 1.5 KB of it are the two FLCs' tables

@@ -136,6 +136,7 @@ def test_corrupted_frames_are_rejected_counted_and_never_acted_on(board):
     assert after.err_oversize - before.err_oversize == 2
     assert after.err_crc > before.err_crc and after.err_cobs > before.err_cobs
     board.send(Msg.WHEEL_COMMAND, sl.wheel_command(1.0, 1.0))  # the parser is back in step
+    board.run_ms(3)  # in case a control step (2.5 ms) delayed it
     assert board.motors() == (255, 255)
 
 
@@ -161,7 +162,7 @@ def test_lockstep_is_deterministic(harness, elf):
 
     def session():
         with EmulatedBoard(harness, elf) as b:
-            b.run_ms(20)
+            b.boot()
             start_driving(b, 0.3, 0.2)
             b.encoder_counts(7, 5)
             b.run_ms(120)

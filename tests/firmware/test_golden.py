@@ -141,7 +141,8 @@ def test_full_fapf_fc_step_agrees_over_a_sequence_with_state_carried(fw):
     state = C.create_string_buffer(fw.lib.host_fapf_size())
     ctl = C.create_string_buffer(fw.lib.host_fuzzy_ctl_size())
     fw.lib.fapf_reset(state)
-    fw.lib.fuzzy_ctl_reset(ctl, params)
+    fw.lib.fuzzy_ctl_build(ctl, params)
+    fw.lib.fuzzy_ctl_reset(ctl)
     pose, ir, goal = np.array([0.0, 0.0, 0.3]), np.full(5, IR_MAX), (15.0, 2.0)
     v, sides, worst = 0.0, set(), 0.0
     # phases of 3 s: obstacle ahead and on the right, clearing, ahead and on the left, clearing

@@ -16,7 +16,7 @@ import time
 import numpy as np
 import pytest
 from fapf_plugins.robots import serial_link as sl
-from fapf_plugins.robots.serial_robot import BoardRefused, BoardTimeout, SerialRobot
+from fapf_plugins.robots.serial_robot import BoardTimeout, SerialRobot
 from pil import PilPlant
 
 from fapf_core.build import make
@@ -142,13 +142,31 @@ def test_host_slower_than_the_watchdog_gets_a_new_session(pil):
     assert [f["type"] for f in robot.frames if f["direction"] == "tx"].count("HELLO") == 2
 
 
-def test_onboard_mode_fails_with_the_boards_nack(pil):
-    scenario = parse_scenario(SHORT, "test")
-    plant, robot = pil(scenario, mode="onboard")
-    with pytest.raises(BoardRefused, match="START.*NACK UNSUPPORTED.*use mode='host'"):
-        robot.reset(scenario, 0.05)
-    sent = [f["type"] for f in robot.frames if f["direction"] == "tx"]
-    assert sent[-2:] == ["SET_GOAL", "START"]
+def test_onboard_mode_episode_of_a_paper_scenario_reaches_the_goal(pil):
+    """The board runs FAPF-FC itself; the host only sends goal, parameters and heartbeats.
+
+    The board's IR range is the GP2Y0A21's 0.8 m, so the avoidance range is set to it (with
+    1.5 m the capped readings keep the risk above release_risk and avoidance never ends)."""
+    scenario = load_scenario("gnron")
+    tuned = {"avoid_range": 0.8}
+    plant, robot = pil(scenario, mode="onboard", board_params=tuned)
+    planner = make("planner", "fapf", tuned)  # runs here too, its reference is not sent
+    result = run_episode(scenario, robot, planner, make("controller", "fuzzy"), LoopSettings())
+    m = result.metrics
+    assert m["reason"][0] == "goal" and m["collisions"][0] == 0
+    frames = robot.episode_log()
+    sent = frames[frames.direction == "tx"]
+    assert "WHEEL_COMMAND" not in set(sent.type)
+    assert (sent.type == "HEARTBEAT").sum() == int(result.end_step[0])
+    fields = [json.loads(f) for f in sent[sent.type == "SET_PARAM"].fields]
+    params = {f["name"]: f["value"] for f in fields}
+    assert (params["tau_max_nm"], params["v_max_mps"], params["avoid_range"]) == (1.87, 0.5, 0.8)
+    steps = frames[(frames.type == "TELEMETRY") & (frames.step >= 0)]
+    telemetry = [sl.Telemetry(**json.loads(f)) for f in steps.fields]
+    assert all(t.mode == sl.Mode.ONBOARD for t in telemetry)
+    assert max(abs(t.pwm_right) + abs(t.pwm_left) for t in telemetry) > 100  # the board drove
+    assert robot.restarts == 0 and robot.unconfirmed == 0
+    assert (telemetry[-1].err_crc, telemetry[-1].err_rejected, telemetry[-1].tx_dropped) == (0, 0, 0)
 
 
 def test_a_silent_board_fails_with_port_last_frame_and_what_timed_out():
