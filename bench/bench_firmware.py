@@ -1,5 +1,6 @@
-"""Firmware benchmark on the emulated ATmega2560 (16 MHz): cycles per control step from simavr's
-cycle counter (the time pin D13 is high), and flash/RAM headroom of the ELF. Prints Markdown.
+"""Firmware benchmark on the emulated ATmega2560 (16 MHz): cycles per control step in host and
+onboard (FAPF-FC) mode from simavr's cycle counter (the time pin D13 is high), and flash/RAM
+headroom of the ELF. Prints Markdown.
 
     .venv/bin/python bench/bench_firmware.py [--seconds 5]
 """
@@ -35,20 +36,27 @@ def sizes(elf: Path) -> tuple[int, int]:
     return s[".text"] + s[".data"], s[".data"] + s[".bss"]
 
 
-def control_steps(harness: Path, elf: Path, seconds: float) -> tuple[int, int, int]:
-    """Drive in host mode with moving wheels and obstacles in view; return (steps, last, worst)."""
+def control_steps(harness: Path, elf: Path, seconds: float, mode: sl.Mode) -> tuple[int, int, int]:
+    """Drive with moving wheels and obstacles in view (host mode: wheel commands; onboard mode:
+    FAPF-FC avoiding them, heartbeats); return (steps, last, worst)."""
     with EmulatedBoard(harness, elf) as board:
         board.boot()
         for ch, d in enumerate((0.3, 0.5, 0.7, 0.2, 0.4)):
             board.set_adc(ch, distance_to_mv(d))
         board.send(sl.Msg.HELLO)
-        board.send(sl.Msg.START, sl.start(sl.Mode.HOST))
+        board.send(sl.Msg.SET_GOAL, sl.set_goal(3.0, 1.0))
+        board.send(sl.Msg.START, sl.start(mode))
+        board.run_ms(100)  # past the first step (its FLC tables are built at START)
         count0, _, _ = board.step_cycles()
         for _ in range(int(seconds * 10)):
-            board.send(sl.Msg.WHEEL_COMMAND, sl.wheel_command(0.6, 0.4))
+            if mode == sl.Mode.HOST:
+                board.send(sl.Msg.WHEEL_COMMAND, sl.wheel_command(0.6, 0.4))
+            else:
+                board.send(sl.Msg.HEARTBEAT)
             board.encoder_counts(15, 10)
             board.run_ms(100)
         count, last, worst = board.step_cycles()
+        assert board.telemetry().mode == mode, "the board left the mode (watchdog?)"
     return count - count0, last, worst
 
 
@@ -61,18 +69,21 @@ def main() -> None:
         build(out)
         elf = out / "mega" / "fapf_mega.elf"
         flash, ram = sizes(elf)
-        steps, last, worst = control_steps(out / "sim" / "harness", elf, args.seconds)
+        runs = {mode: control_steps(out / "sim" / "harness", elf, args.seconds, mode)
+                for mode in (sl.Mode.HOST, sl.Mode.ONBOARD)}
     period = 50 * F_CPU // 1000
     print("| firmware on the emulated ATmega2560 (16 MHz) | value |")
     print("|---|---|")
-    print(f"| control steps measured | {steps} in {args.seconds:g} s emulated |")
-    print(f"| cycles per control step (last) | {last} |")
-    print(f"| cycles per control step (worst) | {worst} ({worst / F_CPU * 1e3:.2f} ms, "
-          f"{100 * worst / period:.1f} % of the 50 ms period) |")
+    for mode, (steps, last, worst) in runs.items():
+        name = mode.name.lower()
+        print(f"| {name} mode: control steps measured | {steps} in {args.seconds:g} s emulated |")
+        print(f"| {name} mode: cycles per control step (last) | {last} |")
+        print(f"| {name} mode: cycles per control step (worst) | {worst} "
+              f"({worst / F_CPU * 1e3:.2f} ms, {100 * worst / period:.1f} % of the 50 ms period) |")
     print(f"| flash | {flash} B of {FLASH} B ({100 * flash / FLASH:.1f} %), "
           f"headroom {FLASH - flash} B |")
     print(f"| static RAM (.data + .bss) | {ram} B of {SRAM} B ({100 * ram / SRAM:.1f} %), "
-          f"headroom {SRAM - ram} B for stack and the on-board planner |")
+          f"headroom {SRAM - ram} B for the stack |")
 
 
 if __name__ == "__main__":
