@@ -150,3 +150,13 @@ def _closed_loop(v_ref: float, theta_ref: float, seconds: float = 8.0) -> np.nda
 def test_defaults_track_speed_and_heading_steps():
     assert np.allclose(_closed_loop(0.8, 1.0), [0.8, 1.0], atol=0.02)
     assert np.allclose(_closed_loop(0.3, -2.5), [0.3, -2.5], atol=0.02)
+
+
+def test_each_flc_takes_its_own_membership_shapes():
+    """The velocity FLC's centres come from the velocity parameters, not the azimuth ones."""
+    controller = FuzzyController([{"velocity_u_c3": 0.5, "azimuth_u_c3": 1.0}])
+    velocity, azimuth = controller.build("velocity"), controller.build("azimuth")
+    peak = {name: var.output.terms["PB"] for name, var in (("v", velocity), ("a", azimuth))}
+    assert not np.array_equal(peak["v"].params, peak["a"].params)
+    both = controller.flc.output.terms["PB"].params
+    assert np.array_equal(both[:1], peak["v"].params) and np.array_equal(both[1:], peak["a"].params)

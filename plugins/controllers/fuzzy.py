@@ -114,7 +114,7 @@ class FuzzyController(Controller):
 
     def _centres(self, roles: tuple[str, ...], var: str) -> np.ndarray:
         """Label centres of `var` for the items of each role in turn, (1, 3) when all agree."""
-        ratios = [(getattr(self.p, f"{r}_{var}_{k}") for k in ("c3", "r2", "r1")) for r in roles]
+        ratios = [[getattr(self.p, f"{r}_{var}_{k}") for k in ("c3", "r2", "r1")] for r in roles]
         centres = np.concatenate([centres_from_ratios(*row) for row in ratios])
         return centres[:1] if np.all(centres == centres[0]) else centres
 
