@@ -16,6 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from .fuzzy.inference import Mamdani  # noqa: E402
 from .fuzzy.pd import centres_from_ratios, pd_flc  # noqa: E402
@@ -39,6 +40,7 @@ def plot_convergence(
     if positive.all():
         ax.set_yscale("log")
     ax.set(xlabel="iteration", ylabel="fitness (lower is better)", title=title or "convergence")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     path = Path(path)

@@ -1,0 +1,236 @@
+"""`fapf tune`: tuning improves the objective, the file it writes loads and runs, its provenance,
+Ctrl-C, bad arguments, plots, and the shipped tuned parameters (studies/tuned)."""
+
+import os
+import select
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+
+import numpy as np
+import pytest
+from fapf_testing import ROOT, episode
+from PIL import Image
+
+from fapf_core.build import load_params_file
+from fapf_core.cli import main
+from fapf_core.tune import tune
+
+TUNED = ROOT / "studies" / "tuned"
+PAPER_SCENARIOS = ["fig13a", "gnron", "ushape", "static_moving", "moving_target", "maze"]
+NOISY = {"ir_noise_std": 0.02}
+HELD_OUT_SEEDS = [10, 11, 12]  # the shipped files were tuned on seeds 0 and 1
+SHORT = """
+name = "short"
+description = "test: a 4 m run past one obstacle, starting off the goal line"
+bounds = [-2.0, -3.0, 7.0, 4.0]
+time_limit = 30.0
+[start]
+pose = [0.0, 0.0, -0.6]
+[goal]
+position = [4.0, 1.0]
+tolerance = 0.15
+[[circles]]
+center = [2.0, 1.2]
+radius = 0.25
+"""
+FLC_GAINS = "controller.velocity_k_e,controller.azimuth_k_e,controller.azimuth_u_c3"
+
+
+@pytest.fixture(scope="module")
+def short(tmp_path_factory):
+    path = tmp_path_factory.mktemp("scenario") / "short.toml"
+    path.write_text(SHORT)
+    return str(path)
+
+
+def _tune_args(short, out, *extra):
+    return [
+        "tune",
+        *("--planner", "fapf", "--controller", "fuzzy", "--scenario", short),
+        *("--tune", FLC_GAINS, "--set", "optimizer.swarm_size=4", "--out", str(out)),
+        *extra,
+    ]
+
+
+@pytest.fixture(scope="module")
+def tuned_file(short, tmp_path_factory):
+    """A real, small `fapf tune` run of three fuzzy parameters, with both plots."""
+    from fapf_testing import run_cli
+
+    folder = tmp_path_factory.mktemp("tuned")
+    out = folder / "fc.toml"
+    args = _tune_args(short, out, "--iterations", "2", "--seeds", "0", "--no-progress")
+    args += ["--plot", str(folder / "conv.png"), "--plot-memberships", str(folder / "mf.png")]
+    done = run_cli(*args)
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def test_tuning_improves_the_objective_over_the_defaults(short):
+    result = tune(
+        [short],
+        {"planner": "fapf", "controller": "pid"},
+        names=["controller"],
+        seeds=[0],
+        settings={"swarm_size": 8},
+        iterations=3,
+    )
+    defaults = episode(short, "fapf", "pid", record=False).metrics
+    assert defaults["success"][0]
+    assert result.baseline["fitness"] == defaults["mse"][0]  # the base point is the defaults
+    assert result.best["fitness"] < result.baseline["fitness"]
+    best = [b for b, _ in result.optimum.history]
+    assert best == sorted(best, reverse=True) and best[-1] == result.best["fitness"]
+    again = episode(short, "fapf", "pid", controller_params=result.tuned["controller"])
+    assert again.metrics["mse"][0] == result.best["mse"]  # the tuned values reproduce it
+
+
+def test_the_written_file_loads_and_runs_with_the_tuned_values(tuned_file, short, cli):
+    roles = load_params_file(tuned_file)
+    assert roles["controller"]["name"] == "fuzzy" and roles["planner"]["name"] == "fapf"
+    assert set(roles["controller"]["params"]) == {n.split(".")[1] for n in FLC_GAINS.split(",")}
+    assert "robot" not in roles  # robot settings are conditions: provenance only
+    done = cli("run", short, "--params", str(tuned_file))
+    assert done.returncode == 0, done.stderr
+    best = tomllib.loads(tuned_file.read_text())["provenance"]["best"]
+    assert f"{best['mse']:.3f}" in done.stdout and "controller fuzzy" in done.stdout
+
+
+def test_the_provenance_says_how_the_file_was_made(tuned_file, short):
+    prov = tomllib.loads(tuned_file.read_text())["provenance"]
+    assert prov["command"].startswith("fapf tune --planner fapf --controller fuzzy")
+    assert prov["scenarios"] == ["short"] and prov["seeds"] == [0]
+    assert prov["tuned"] == FLC_GAINS.split(",")
+    assert prov["objective"]["weights"] == {
+        "mse": 1.0,
+        "time": 0.0,
+        "distance": 0.0,
+        "collision": 1.0,
+        "failure": 1.0,
+    }
+    assert prov["optimizer"]["name"] == "pso" and prov["optimizer"]["settings"]["swarm_size"] == 4
+    assert prov["budget"] == {**prov["budget"], "iterations": 2, "evaluations": 8}
+    assert prov["budget"]["reason"] == "budget"
+    assert len(prov["history"]["best"]) == len(prov["history"]["mean"]) == 2
+    assert prov["best"]["fitness"] <= prov["baseline"]["fitness"]
+    assert prov["fapf_version"] and prov["date"].startswith("20")
+
+
+def test_plots_show_convergence_and_memberships(tuned_file):
+    for name, min_size in (("conv.png", (500, 300)), ("mf.png", (1000, 1000))):
+        image = Image.open(tuned_file.parent / name)
+        assert image.format == "PNG" and image.size >= min_size
+        assert len(np.unique(np.asarray(image.convert("L")))) > 10  # drawn, not blank
+
+
+def _wait_for(stream, text: str, timeout: float) -> str:
+    """Read a pipe until `text` shows up (tqdm writes without newlines)."""
+    seen, deadline = b"", time.monotonic() + timeout
+    while text.encode() not in seen:
+        left = deadline - time.monotonic()
+        assert left > 0, f"no {text!r} after {timeout} s: {seen[-500:]!r}"
+        if select.select([stream], [], [], left)[0]:
+            chunk = os.read(stream.fileno(), 4096)
+            assert chunk, f"process ended: {seen[-500:]!r}"
+            seen += chunk
+    return seen.decode(errors="replace")
+
+
+def test_ctrl_c_keeps_the_best_so_far_and_writes_the_file(short, tmp_path):
+    out = tmp_path / "interrupted.toml"
+    exe = os.path.join(os.path.dirname(sys.executable), "fapf")
+    args = [exe, *_tune_args(short, out, "--iterations", "10000")]
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    with subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env) as proc:
+        _wait_for(proc.stderr, "best=", timeout=60)  # at least one scored iteration
+        proc.send_signal(signal.SIGINT)
+        stdout, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 0, stdout
+    assert b"interrupted" in stdout
+    prov = tomllib.loads(out.read_text())["provenance"]
+    assert prov["budget"]["reason"] == "interrupted"
+    assert 1 <= prov["budget"]["iterations"] < 10000
+    assert prov["best"]["fitness"] == min(prov["history"]["best"])
+    assert load_params_file(out)["controller"]["params"]
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--tune", "controller.kp_velcity"], "did you mean 'kp_velocity'"),
+        (["--tune", "robot"], "no tunable parameter"),
+        (["--weights", "tme=0.1"], "did you mean 'time'"),
+        (["--weights", "time=-1"], "must be >= 0"),
+        (["--seeds", "0,x"], "expected integers"),
+        (["--set", "optimizer.swarm_size=1"], "swarm_size"),
+        (["--optimizer", "psoo"], "did you mean 'pso'"),
+        (["--set", "planner.zeta=100"], "outside the allowed range"),
+        (["--iterations", "0"], "must be >= 1"),
+    ],
+)
+def test_bad_arguments_exit_2_and_write_nothing(short, tmp_path, capsys, extra, message):
+    out = tmp_path / "never.toml"
+    assert main(["tune", "--scenario", short, "--out", str(out), "--no-progress", *extra]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_an_output_folder_that_does_not_exist_is_refused(short, tmp_path, capsys):
+    assert main(["tune", "--scenario", short, "--out", str(tmp_path / "no" / "x.toml")]) == 2
+    assert "folder does not exist" in capsys.readouterr().err
+
+
+def test_membership_plot_needs_the_fuzzy_controller(short, tmp_path, capsys):
+    args = ["--controller", "pid", "--plot-memberships", str(tmp_path / "m.png")]
+    assert main(["tune", "--scenario", short, "--out", str(tmp_path / "x.toml"), *args]) == 2
+    assert "needs --controller fuzzy" in capsys.readouterr().err
+
+
+# --- the shipped tuned parameters -------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["fapf_pid", "fapf_fc", "apf"])
+def test_shipped_files_come_from_a_documented_tune_run_that_improved(name):
+    path = TUNED / f"{name}.toml"
+    prov = tomllib.loads(path.read_text())["provenance"]
+    assert prov["command"] in (TUNED / "README.md").read_text()
+    assert f"--out studies/tuned/{name}.toml" in prov["command"]
+    assert prov["best"]["fitness"] < prov["baseline"]["fitness"]
+    roles = load_params_file(path)
+    for item in prov["tuned"]:
+        role, name = item.split(".")
+        assert name in roles[role]["params"]
+
+
+def _shipped(scenario: str, scheme: str, seeds=HELD_OUT_SEEDS):
+    roles = load_params_file(TUNED / f"{scheme}.toml")
+    return episode(
+        scenario,
+        roles["planner"]["name"],
+        roles["controller"]["name"],
+        batch=len(seeds),
+        seed=list(seeds),
+        planner_params=roles["planner"]["params"],
+        controller_params=roles["controller"]["params"],
+        robot_params=NOISY,
+        record=False,
+    ).metrics
+
+
+def test_with_the_shipped_parameters_fapf_fc_beats_fapf_pid_on_the_ushape():
+    """Tables 7/8's ordering, on noise seeds the tuning never saw: less time, shorter path."""
+    pid, fc = _shipped("ushape", "fapf_pid"), _shipped("ushape", "fapf_fc")
+    assert pid["success"].all() and fc["success"].all()
+    assert fc["time"].mean() < pid["time"].mean(), (fc["time"], pid["time"])
+    assert fc["distance"].mean() < pid["distance"].mean(), (fc["distance"], pid["distance"])
+
+
+@pytest.mark.parametrize("scheme", ["fapf_pid", "fapf_fc"])
+@pytest.mark.parametrize("scenario", [s for s in PAPER_SCENARIOS if s != "ushape"])
+def test_with_the_shipped_parameters_both_reach_every_paper_scenario(scenario, scheme):
+    metrics = _shipped(scenario, scheme)
+    assert list(metrics["reason"]) == ["goal"] * len(HELD_OUT_SEEDS)
+    assert not metrics["collisions"].any()
