@@ -86,12 +86,11 @@ class FAPF(ModifiedAPF):
 
     def plan(self, obs: Observation) -> Reference:
         apf = super().plan(obs)
-        p, scale = self.p, self.p.avoid_range
+        p = self.p
         left, right, heading = obs.left, obs.right, obs.pose[:, 2]
         d_goal = np.hypot(*(obs.goal - obs.pose[:, :2]).T)
-        risk = self.avoid.risk(
-            np.minimum(obs.front / scale, 1), np.minimum(np.minimum(left, right) / scale, 1)
-        )
+        front = self._normalised(obs.front, obs)
+        risk = self.avoid.risk(front, self._normalised(np.minimum(left, right), obs))
         pull = p.zeta * np.minimum(d_goal, p.d_star)
         to_goal = np.arctan2(obs.goal[:, 1] - obs.pose[:, 1], obs.goal[:, 0] - obs.pose[:, 0])
         pushed_back = np.cos(apf.theta - to_goal) < 0  # repulsion outweighs the attraction
@@ -106,9 +105,7 @@ class FAPF(ModifiedAPF):
         leave &= self._clear(obs, apf.theta)
         self.side = np.where(leave, 0.0, self.side)
         followed = np.where(self.side > 0, right, left)
-        turn, speed = self.avoid.follow(
-            np.minimum(obs.front / scale, 1), np.minimum(followed / scale, 1)
-        )
+        turn, speed = self.avoid.follow(front, self._normalised(followed, obs))
         avoiding = self.side != 0
         step = self.side * turn * p.turn_rate * self.ctx.dt
         lead = np.clip(wrap(self.hold + step - heading), -np.pi / 2, np.pi / 2)
@@ -117,6 +114,12 @@ class FAPF(ModifiedAPF):
         v_avoid = speed * self.ctx.spec.v_max * np.maximum(np.cos(lead), 0.0)
         v = np.where(avoiding, np.minimum(v_avoid, self.braking_speed(obs)), apf.v)
         return Reference(v, theta, {**apf.extras, "risk": risk, "side": self.side.copy()})
+
+    def _normalised(self, distance: np.ndarray, obs: Observation) -> np.ndarray:
+        """Distance over avoid_range, at most 1; a reading at the sensor's range (nothing seen)
+        is 1 too, even when the sensor reaches less far than avoid_range."""
+        scaled = np.minimum(distance / self.p.avoid_range, 1.0)
+        return np.where(distance >= obs.ir_max, 1.0, scaled)
 
     @staticmethod
     def _open_side(left: np.ndarray, right: np.ndarray, towards_apf: np.ndarray) -> np.ndarray:
