@@ -22,6 +22,7 @@ TUNED = ROOT / "studies" / "tuned"
 PAPER_SCENARIOS = ["fig13a", "gnron", "ushape", "static_moving", "moving_target", "maze"]
 NOISY = {"ir_noise_std": 0.02}
 HELD_OUT_SEEDS = [10, 11, 12]  # the shipped files were tuned on seeds 0 and 1
+USHAPE_SEEDS = list(range(10, 20))  # the route out of the U is bimodal: compare over ten
 SHORT = """
 name = "short"
 description = "test: a 4 m run past one obstacle, starting off the goal line"
@@ -221,8 +222,9 @@ def _shipped(scenario: str, scheme: str, seeds=HELD_OUT_SEEDS):
 
 
 def test_with_the_shipped_parameters_fapf_fc_beats_fapf_pid_on_the_ushape():
-    """Tables 7/8's ordering, on noise seeds the tuning never saw: less time, shorter path."""
-    pid, fc = _shipped("ushape", "fapf_pid"), _shipped("ushape", "fapf_fc")
+    """Tables 7/8's ordering, on noise seeds the tuning never saw: less time, shorter path (means;
+    not on every seed, see studies/tuned/README.md)."""
+    pid, fc = (_shipped("ushape", s, USHAPE_SEEDS) for s in ("fapf_pid", "fapf_fc"))
     assert pid["success"].all() and fc["success"].all()
     assert fc["time"].mean() < pid["time"].mean(), (fc["time"], pid["time"])
     assert fc["distance"].mean() < pid["distance"].mean(), (fc["distance"], pid["distance"])
