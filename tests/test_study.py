@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 import fapf_core
+from fapf_core.build import load_params_file
 from fapf_core.cli import main
 from fapf_core.errors import ConfigError
 from fapf_core.study import RUN_COLUMNS, load_study_file, run_study
@@ -105,9 +106,9 @@ BAD = [
     ),
     (
         '[schemes.X]\nplanner = "apf"\ncontroller = "pid"\n[schemes.X.tune]\n'
-        'params = ["controller.kp_velocity"]\n',
-        "schemes.X.tune",
-        "not supported yet",
+        'params = ["controller.kp_velocity"]\nscenarios = ["nowhere"]\n',
+        "schemes.X.tune.scenarios",
+        "not one of the study's scenarios",
     ),
 ]
 
@@ -299,3 +300,31 @@ def test_status_counts_pending(tmp_path, capsys):
     path = write_study(tmp_path)
     assert main(["study", "status", str(path)]) == 0
     assert capsys.readouterr().out.split("total")[1].split() == ["0", "0", "0", "16"]
+
+
+TUNED = """
+[schemes.TUNED-PID]
+planner = "apf"
+controller = "pid"
+[schemes.TUNED-PID.tune]
+params = ["controller.kp_velocity", "controller.kp_azimuth"]
+scenarios = ["a"]
+budget = 8
+settings = { swarm_size = 4 }
+"""
+
+
+def test_a_tuning_stage_feeds_its_tuned_parameters_to_the_trials(tmp_path, capsys):
+    path = write_study(tmp_path, TUNED)
+    assert main(["study", "run", str(path), "--quiet"]) == 0
+    tuned = load_params_file(tmp_path / "results" / "mini" / "tuned" / "TUNED-PID.toml")
+    gains = tuned["controller"]["params"]
+    table = fapf_core.load_study(path)
+    rows = table[table.scheme == "TUNED-PID"]
+    assert len(rows) == 8 and (rows.status == "ok").all()
+    assert (rows["controller.kp_velocity"] == gains["kp_velocity"]).all()
+    assert (rows["controller.kp_azimuth"] == gains["kp_azimuth"]).all()
+    assert gains["kp_velocity"] != 6.0  # not the default: the best of a search
+    capsys.readouterr()
+    assert main(["study", "status", str(path)]) == 0  # reads the stage's file, no re-tuning
+    assert "TUNED-PID" in capsys.readouterr().out

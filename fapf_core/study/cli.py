@@ -15,8 +15,9 @@ EXIT_INTERRUPTED = 130
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    """Validate the whole study, then run its pending trials."""
-    study = load_study(args.file)
+    """Validate the whole study, run its tuning stages, then its pending trials."""
+    load_study(args.file, out=args.out, tuning="skip")  # every error before anything is written
+    study = load_study(args.file, out=args.out, tuning="run")
     summary = run_study(
         study,
         out=args.out,
@@ -52,7 +53,7 @@ def status_frame(study: Any, table: pd.DataFrame) -> pd.DataFrame:
 
 
 def cmd_status(args: argparse.Namespace) -> int:
-    study = load_study(args.file)
+    study = load_study(args.file, out=args.out)
     out = study.out_dir(args.out)
     table = load_table(out) if out.exists() else pd.DataFrame()
     counts = status_frame(study, table)
@@ -68,7 +69,7 @@ def cmd_status(args: argparse.Namespace) -> int:
 def cmd_report(args: argparse.Namespace) -> int:
     from .report import write_report
 
-    study = load_study(args.file)
+    study = load_study(args.file, out=args.out)
     path = write_report(study, out=args.out, rerun=not args.no_rerun)
     print(f"wrote {path}")
     return 0

@@ -24,6 +24,7 @@ from .model import Scheme, StudyFile, all_keys
 from .sources import resolve_scenarios
 from .sweep import variations
 from .trial import Trial, trial_id
+from .tuning import TuningMode, tuned_params
 
 DEFAULT_PLUGINS = {"robot": "sim"}
 
@@ -69,8 +70,14 @@ def read_study_file(path: str | Path) -> StudyFile:
         raise ConfigError(str(path), _key_path(tuple(err["loc"])), reason) from None
 
 
-def load_study(path: str | Path) -> Study:
-    """Validate a study file completely and expand it into its trials."""
+def load_study(
+    path: str | Path, *, out: str | Path | None = None, tuning: TuningMode = "read"
+) -> Study:
+    """Validate a study file completely and expand it into its trials.
+
+    A scheme with a tuning stage takes its tuned parameters from the stage's file in the
+    output folder (see `tuning.tuned_params` for the modes).
+    """
     path = Path(path)
     spec = read_study_file(path)
     file = str(path)
@@ -79,7 +86,7 @@ def load_study(path: str | Path) -> Study:
     study = Study(path, spec, scenarios)
     seen: dict[str, str] = {}
     for label, scheme in spec.schemes.items():
-        for trial in _scheme_trials(study, label, scheme):
+        for trial in _scheme_trials(study, label, scheme, out, tuning):
             where = f"{trial.scheme} / {trial.scenario_label} / seed {trial.seed}"
             if trial.trial_id in seen:
                 raise ConfigError(
@@ -141,12 +148,10 @@ def _layer(target: dict, origin: dict, values: dict, where: str, file: str) -> N
             origin[(role, name)] = f"{where}.{role}.{name}"
 
 
-def _scheme_trials(study: Study, label: str, scheme: Scheme) -> list[Trial]:
+def _scheme_trials(
+    study: Study, label: str, scheme: Scheme, out: str | Path | None, tuning: TuningMode
+) -> list[Trial]:
     file, spec = str(study.path), study.spec
-    if scheme.tune is not None:
-        from .tuning import tuned_params
-
-        tuned_params(study, label, scheme)  # raises until the tuner exists (extension point)
     from_file: dict[str, dict[str, Any]] = {}
     if scheme.params_file:
         from_file = load_params_file(study.path.parent / scheme.params_file)
@@ -157,6 +162,9 @@ def _scheme_trials(study: Study, label: str, scheme: Scheme) -> list[Trial]:
     file_params = {role: t["params"] for role, t in from_file.items()}
     _layer(base, origin, file_params, f"schemes.{label}.params_file", file)
     _layer(base, origin, scheme.params, f"schemes.{label}.params", file)
+    if scheme.tune is not None:
+        tuned = tuned_params(study, label, scheme, names, base, out=out, mode=tuning)
+        _layer(base, origin, tuned, f"schemes.{label}.tune", file)
     trials: list[Trial] = []
     for variation, prefix in variations(spec.sweep, scheme.sweep, label, file):
         values = {role: dict(base[role]) for role in ROLES}

@@ -78,12 +78,13 @@ class Sweep(Model):
 
 
 class Tune(Model):
-    """A tuning stage whose best parameters feed this scheme's trials (extension point)."""
+    """A tuning stage whose best parameters feed this scheme's trials."""
 
     optimizer: str = "pso"
     params: list[str] = Field(description="role.name of the parameters to tune")
     scenarios: list[str] = Field(default_factory=list, description="default: the study's")
-    budget: PositiveInt = 200
+    budget: PositiveInt = Field(200, description="episodes per seed and scenario to spend")
+    seeds: list[int] = Field(default_factory=lambda: [0], description="noise seeds to tune on")
     seed: int = 0
     settings: dict[str, Any] = Field(default_factory=dict, description="optimizer Params")
 
