@@ -2,9 +2,10 @@
 
 import argparse
 
+from fapf_testing import ROOT
+
 from fapf_core import hookspecs
 from fapf_core.cli import build_parser
-from fapf_testing import ROOT
 
 README = (ROOT / "README.md").read_text()
 
