@@ -34,6 +34,9 @@ typedef struct {
 
 void apf_plan(const float p[PARAM_COUNT], const apf_obs_t *obs, apf_out_t *out);
 
+/* The same; returns the goal distance (at least 1e-9 m). */
+float apf_plan_goal(const float p[PARAM_COUNT], const apf_obs_t *obs, apf_out_t *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -99,10 +99,19 @@ static void on_wheel_command(board_t *b, const frame_t *f)
     b->pwm_left = to_pwm(b, le_getf(f->payload + 4));
 }
 
+/* Constants of the control step that follow from the parameters. */
+static void derive(board_t *b)
+{
+    const float two_pi = 6.2831853f;
+    b->metres_per_count = two_pi * b->params[PARAM_WHEEL_RADIUS_M] / b->params[PARAM_COUNTS_PER_REV];
+    b->inv_track = 1.0f / (2.0f * b->params[PARAM_HALF_TRACK_M]);
+}
+
 static void on_set_param(board_t *b, const frame_t *f)
 {
     uint8_t index = f->payload[0];
     if (params_set(b->params, index, le_getf(f->payload + 1)) == 0) {
+        b->derive_stale = 1;
         b->flc_stale |= index >= PARAM_VELOCITY_E_C3 && index <= PARAM_STEEPNESS;
         ack(b, f);
     }
@@ -122,7 +131,7 @@ static void on_set_pose(board_t *b, const frame_t *f)
 {
     b->pose.x = le_getf(f->payload);
     b->pose.y = le_getf(f->payload + 4);
-    b->pose.theta = wrap_angle(le_getf(f->payload + 8));
+    odometry_set_heading(&b->pose, le_getf(f->payload + 8));
     ack(b, f);
 }
 
@@ -179,6 +188,8 @@ void board_init(board_t *b, uint32_t now_ms)
     memset(b, 0, sizeof *b);
     frame_parser_init(&b->rx);
     params_defaults(b->params);
+    derive(b);
+    odometry_set_heading(&b->pose, 0.0f);
     b->now_ms = b->last_valid_ms = now_ms;
     for (int i = 0; i < IR_COUNT; i++)
         b->ir_mm[i] = IR_MAX_MM;
@@ -231,11 +242,14 @@ static void send_telemetry(board_t *b)
 
 void board_control_step(board_t *b, const board_inputs_t *in, uint32_t now_ms)
 {
-    const float two_pi = 6.2831853f;
-    float metres_per_count = two_pi * b->params[PARAM_WHEEL_RADIUS_M] / b->params[PARAM_COUNTS_PER_REV];
+    if (b->derive_stale) {
+        derive(b);
+        b->derive_stale = 0;
+    }
+    float metres_per_count = b->metres_per_count;
     int32_t d_right = in->enc_right - b->enc_right, d_left = in->enc_left - b->enc_left;
     board_poll(b, now_ms);
-    odometry_update(&b->pose, d_right, d_left, metres_per_count, 2.0f * b->params[PARAM_HALF_TRACK_M]);
+    odometry_update(&b->pose, d_right, d_left, metres_per_count, b->inv_track);
     b->enc_right = in->enc_right;
     b->enc_left = in->enc_left;
     for (int i = 0; i < IR_COUNT; i++)

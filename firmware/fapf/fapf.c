@@ -43,13 +43,12 @@ void fapf_plan(fapf_t *s, const float p[PARAM_COUNT], const apf_obs_t *obs, floa
                fapf_out_t *out)
 {
     apf_out_t apf;
-    apf_plan(p, obs, &apf);
+    float d_goal = apf_plan_goal(p, obs, &apf);
     const float *ir = obs->ir;
     float scale = 1.0f / p[PARAM_AVOID_RANGE];
     float front = minf(ir[0] * scale, 1.0f);
     float right = minf(ir[1], ir[2]), left = minf(ir[3], ir[4]);
     float gx = obs->goal_x - obs->x, gy = obs->goal_y - obs->y;
-    float d_goal = sqrtf(gx * gx + gy * gy);
     float risk = avoid_risk(front, minf(minf(left, right) * scale, 1.0f));
     float pull = p[PARAM_ZETA] * minf(d_goal, p[PARAM_D_STAR]);
     int pushed_back = apf.fx * gx + apf.fy * gy < 0.0f; /* cos(theta_F - theta_goal) < 0 */

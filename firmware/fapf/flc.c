@@ -1,6 +1,7 @@
 #include "flc.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #define GRID 101 /* points of the output universe [-1, 1] the tables integrate over */
@@ -30,6 +31,18 @@ static void centres(flc_shape_t s, float c[7])
         c[3 - k] = -half[k];
     }
 }
+
+/* The bits of a float: for non-negative floats their order is that of the values, and an
+   integer comparison costs a few cycles where a float one is a library call. */
+static uint32_t bits(float v)
+{
+    uint32_t u;
+    memcpy(&u, &v, sizeof u);
+    return u;
+}
+
+/* Bits of levels[], for the look-up's search. */
+static uint32_t level_bits[FLC_LEVELS];
 
 /* The first level at or above g: the bucket whose points lie below every higher level. */
 static int bucket(float g)
@@ -67,9 +80,15 @@ void flc_build(flc_t *f, flc_shape_t e, flc_shape_t de, flc_shape_t u, float ste
 {
     float c[7], mid[6], slope[6];
     float weight_a[FLC_TERMS][FLC_LEVELS], weight_m[FLC_TERMS][FLC_LEVELS];
+    for (int j = 0; j < FLC_LEVELS; j++)
+        level_bits[j] = bits(levels[j]);
     centres(e, f->e);
     centres(de, f->de);
     centres(u, c);
+    for (int k = 0; k < 6; k++) {
+        f->inv_e[k] = 1.0f / (f->e[k + 1] - f->e[k]);
+        f->inv_de[k] = 1.0f / (f->de[k + 1] - f->de[k]);
+    }
     for (int k = 0; k < 6; k++) { /* each label crosses 0.5 midway to its neighbours */
         mid[k] = 0.5f * (c[k] + c[k + 1]);
         slope[k] = 2.0f * steepness / (c[k + 1] - c[k]);
@@ -110,7 +129,7 @@ void flc_build(flc_t *f, flc_shape_t e, flc_shape_t de, flc_shape_t u, float ste
 }
 
 /* Label i and i + 1 hold x, with memberships 1 - *frac and *frac (shoulders beyond +-c3). */
-static int fuzzify(const float c[7], float x, float *frac)
+static uint8_t fuzzify(const float c[7], const float inv_gap[6], float x, float *frac)
 {
     if (x <= c[0]) {
         *frac = 0.0f;
@@ -120,51 +139,67 @@ static int fuzzify(const float c[7], float x, float *frac)
         *frac = 1.0f;
         return 5;
     }
-    int i = 0;
+    uint8_t i = 0;
     while (x >= c[i + 1])
         i++;
-    *frac = (x - c[i]) / (c[i + 1] - c[i]);
+    *frac = (x - c[i]) * inv_gap[i];
     return i;
 }
 
-/* Adds sign x (area, moment) of table term t at level s; mirrored terms negate the moment. */
-static void add_term(const flc_t *f, int t, float mirror, float sign, float s, float *area,
-                     float *moment)
+/* Adds (area, moment) of table term t at level s in [0, 1], negated (subtract) and/or with the
+   moment negated (mirror: the negative labels). */
+static void add_term(const flc_t *f, uint8_t t, uint8_t mirror, uint8_t subtract, float s,
+                     float *area, float *moment)
 {
-    int lo = 0, hi = FLC_LEVELS - 1;
+    uint32_t key = bits(s);
+    uint8_t lo = 0, hi = FLC_LEVELS - 1;
     while (hi - lo > 1) { /* levels[lo] <= s <= levels[hi] */
-        int m = (lo + hi) / 2;
-        if (s < levels[m])
+        uint8_t m = (uint8_t)((lo + hi) / 2);
+        if (key < level_bits[m])
             hi = m;
         else
             lo = m;
     }
     float r = (s - levels[lo]) * inverse_gap[lo];
     const float *a = f->area[t], *m = f->moment[t];
-    *area += sign * (a[lo] + r * (a[hi] - a[lo]));
-    *moment += sign * mirror * (m[lo] + r * (m[hi] - m[lo]));
+    float da = a[lo] + r * (a[hi] - a[lo]), dm = m[lo] + r * (m[hi] - m[lo]);
+    if (mirror != subtract) /* the moment's sign */
+        dm = -dm;
+    if (subtract)
+        da = -da;
+    *area += da;
+    *moment += dm;
 }
 
 float flc_eval(const flc_t *f, float e, float de)
 {
-    float fe, fd, s[7] = {0};
-    int ie = fuzzify(f->e, e, &fe), id = fuzzify(f->de, de, &fd);
+    float fe, fd, s[7];
+    uint8_t ie = fuzzify(f->e, f->inv_e, e, &fe), id = fuzzify(f->de, f->inv_de, de, &fd);
     const float mu_e[2] = {1.0f - fe, fe}, mu_d[2] = {1.0f - fd, fd};
-    for (int a = 0; a < 2; a++)
-        for (int b = 0; b < 2; b++) { /* the four rules that can fire */
+    uint8_t fired = 0; /* bit k: s[k] > 0 */
+    for (uint8_t a = 0; a < 2; a++)
+        for (uint8_t b = 0; b < 2; b++) { /* the four rules that can fire */
             float level = minf(mu_e[a], mu_d[b]);
-            int o = ie + a + id + b - 3;
+            if (!(level > 0.0f))
+                continue;
+            int8_t o = (int8_t)(ie + a + id + b - 3);
             o = o < 0 ? 0 : (o > 6 ? 6 : o);
-            if (level > s[o])
+            if (!(fired & (1u << o))) {
+                fired |= (uint8_t)(1u << o);
+                s[o] = level;
+            }
+            else if (bits(level) > bits(s[o]))
                 s[o] = level;
         }
     float area = 0.0f, moment = 0.0f;
-    for (int k = 0; k < 7; k++) {
-        if (s[k] > 0.0f) /* label k is the mirror image of label 6 - k */
-            add_term(f, k >= 3 ? k - 3 : 3 - k, k >= 3 ? 1.0f : -1.0f, 1.0f, s[k], &area, &moment);
-        if (k < 6 && s[k] > 0.0f && s[k + 1] > 0.0f) /* pair (k, k + 1) mirrors (5 - k, 6 - k) */
-            add_term(f, k >= 3 ? k + 1 : 6 - k, k >= 3 ? 1.0f : -1.0f, -1.0f,
-                     minf(s[k], s[k + 1]), &area, &moment);
+    for (uint8_t k = 0; k < 7; k++) {
+        if (!(fired & (1u << k)))
+            continue;
+        /* label k is the mirror image of label 6 - k */
+        add_term(f, k >= 3 ? k - 3 : 3 - k, k < 3, 0, s[k], &area, &moment);
+        if (fired & (2u << k)) /* pair (k, k + 1) mirrors (5 - k, 6 - k) */
+            add_term(f, k >= 3 ? k + 1 : 6 - k, k < 3, 1,
+                     bits(s[k]) < bits(s[k + 1]) ? s[k] : s[k + 1], &area, &moment);
     }
     return moment / area;
 }

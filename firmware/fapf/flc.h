@@ -24,6 +24,7 @@ extern "C" {
 
 typedef struct {
     float e[7], de[7];                       /* input label centres, NB..PB */
+    float inv_e[6], inv_de[6];               /* 1 / gap between neighbouring centres */
     float area[FLC_TERMS][FLC_LEVELS];       /* integral of min(level, term) over the universe */
     float moment[FLC_TERMS][FLC_LEVELS];     /* and its first moment */
 } flc_t;

@@ -13,9 +13,11 @@ uint16_t ir_distance_mm(uint16_t mv)
         return IR_MAX_MM;
     for (unsigned i = 1; i < CURVE_LEN; i++) {
         if (mv <= curve[i][0]) {
-            uint32_t v0 = curve[i - 1][0], d0 = curve[i - 1][1];
-            uint32_t v1 = curve[i][0], d1 = curve[i][1];
-            return (uint16_t)(d0 - (d0 - d1) * (mv - v0) / (v1 - v0));
+            /* 16-bit: (d0 - d1) (mv - v0) <= 100 x 650 */
+            uint16_t v0 = curve[i - 1][0], d0 = curve[i - 1][1];
+            uint16_t v1 = curve[i][0], d1 = curve[i][1];
+            return (uint16_t)(d0 - (uint16_t)((uint16_t)(d0 - d1) * (uint16_t)(mv - v0)) /
+                                       (uint16_t)(v1 - v0));
         }
     }
     return IR_MIN_MM;

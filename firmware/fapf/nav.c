@@ -17,7 +17,7 @@ void nav_step(nav_t *n, const float p[PARAM_COUNT], const pose_t *pose,
 {
     float keep = p[PARAM_VELOCITY_FILTER];
     n->v = keep * n->v + (1.0f - keep) * moved / dt;
-    apf_obs_t obs = {pose->x, pose->y, pose->theta, cosf(pose->theta), sinf(pose->theta),
+    apf_obs_t obs = {pose->x, pose->y, pose->theta, pose->cos_theta, pose->sin_theta,
                      {0}, goal_x, goal_y};
     for (int i = 0; i < IR_COUNT; i++)
         obs.ir[i] = 0.001f * (float)ir_mm[i];

@@ -13,12 +13,21 @@ float wrap_angle(float a)
     return a;
 }
 
-void odometry_update(pose_t *pose, int32_t d_right, int32_t d_left, float metres_per_count, float track)
+void odometry_set_heading(pose_t *pose, float theta)
 {
-    float du_r = metres_per_count * (float)d_right;
-    float du_l = metres_per_count * (float)d_left;
-    float du = 0.5f * (du_r + du_l);
-    pose->theta = wrap_angle(pose->theta + (du_r - du_l) / track);
-    pose->x += du * cosf(pose->theta);
-    pose->y += du * sinf(pose->theta);
+    pose->theta = wrap_angle(theta);
+    pose->cos_theta = cosf(pose->theta);
+    pose->sin_theta = sinf(pose->theta);
+}
+
+void odometry_update(pose_t *pose, int32_t d_right, int32_t d_left, float metres_per_count,
+                     float inv_track)
+{
+    if (d_right != d_left) /* else the heading and its cos and sin stay */
+        odometry_set_heading(pose, pose->theta + metres_per_count * (float)(d_right - d_left) * inv_track);
+    if (d_right != -d_left) {
+        float du = 0.5f * metres_per_count * (float)(d_right + d_left);
+        pose->x += du * pose->cos_theta;
+        pose->y += du * pose->sin_theta;
+    }
 }

@@ -14,7 +14,12 @@ const uint8_t EN_RIGHT = 5, EN_LEFT = 6;
 const uint8_t IN1_RIGHT = 24, IN2_RIGHT = 25, IN3_LEFT = 26, IN4_LEFT = 27;
 // High while a control step runs: lets the emulator and a logic analyser time it.
 const uint8_t STEP_PIN = 13;
-const uint8_t IR_PINS[IR_COUNT] = {A0, A1, A2, A3, A4};
+// IR sensors on ADC0..ADC4 (A0..A4), sampled by interrupt: each completed conversion stores its
+// result and starts the next channel's, so the control step reads the latest values without
+// waiting (five blocking analogRead calls took about 8,300 cycles). One round of five takes
+// 5 x 13 ADC clocks at 16 MHz / 128: 0.52 ms.
+static volatile uint16_t adc_raw[IR_COUNT];
+static volatile uint8_t adc_channel;
 
 static board_t board;
 static volatile int32_t count_left, count_right;
@@ -31,14 +36,47 @@ static void drive(uint8_t en, uint8_t in_a, uint8_t in_b, int16_t pwm)
     analogWrite(en, pwm < 0 ? -pwm : pwm);
 }
 
+ISR(ADC_vect)
+{
+    uint8_t ch = adc_channel;
+    adc_raw[ch] = ADC;
+    ch = ch + 1 == IR_COUNT ? 0 : ch + 1;
+    adc_channel = ch;
+    ADMUX = _BV(REFS0) | ch;  // AVcc reference, single-ended ADC0..ADC4 (MUX5 = 0)
+    ADCSRA |= _BV(ADSC);
+}
+
+static void start_adc()
+{
+    ADCSRB = 0;
+    ADMUX = _BV(REFS0);
+    adc_channel = 0;
+    ADCSRA = _BV(ADEN) | _BV(ADIE) | _BV(ADSC) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0);
+}
+
+// floor(raw x 5000 / 1023) without a 32-bit division: x / 1024 underestimates by less than 5.
+static uint16_t adc_to_mv(uint16_t raw)
+{
+    uint32_t x = (uint32_t)raw * 5000UL;
+    uint32_t q = x >> 10, r = x - q * 1023UL;
+    while (r >= 1023UL) {
+        q++;
+        r -= 1023UL;
+    }
+    return (uint16_t)q;
+}
+
 static void read_inputs(board_inputs_t *in)
 {
-    noInterrupts();  // 32-bit counters: read both halves of each in one piece
+    uint16_t raw[IR_COUNT];
+    noInterrupts();  // 32-bit counters, 16-bit samples: read each in one piece
     in->enc_left = count_left;
     in->enc_right = count_right;
+    for (uint8_t i = 0; i < IR_COUNT; i++)
+        raw[i] = adc_raw[i];
     interrupts();
     for (uint8_t i = 0; i < IR_COUNT; i++)
-        in->ir_mv[i] = (uint16_t)((uint32_t)analogRead(IR_PINS[i]) * 5000UL / 1023UL);
+        in->ir_mv[i] = adc_to_mv(raw[i]);
 }
 
 // Hands queued bytes to the serial driver only as far as its buffer has room.
@@ -65,6 +103,7 @@ void setup()
     attachInterrupt(digitalPinToInterrupt(ENC_LEFT_A), on_left_pulse, RISING);
     attachInterrupt(digitalPinToInterrupt(ENC_RIGHT_A), on_right_pulse, RISING);
     Serial.begin(115200);
+    start_adc();
     board_init(&board, millis());
     // ticks at whole periods since power-on, whatever setup took
     next_step_ms = (millis() / BOARD_PERIOD_MS + 1) * BOARD_PERIOD_MS;
