@@ -34,12 +34,13 @@ void fuzzy_ctl_step(fuzzy_ctl_t *c, const float p[PARAM_COUNT], float v_ref, flo
     c->previous[0] = error[0];
     c->previous[1] = error[1];
     c->started = 1;
+    float inv_dt = 1.0f / dt;
     float u_v = p[PARAM_VELOCITY_K_U] *
                 flc_eval(&c->velocity, clip(p[PARAM_VELOCITY_K_E] * error[0], 1.0f),
-                         clip(p[PARAM_VELOCITY_K_DE] / dt * change[0], 1.0f));
+                         clip(p[PARAM_VELOCITY_K_DE] * inv_dt * change[0], 1.0f));
     float u_t = p[PARAM_AZIMUTH_K_U] *
                 flc_eval(&c->azimuth, clip(p[PARAM_AZIMUTH_K_E] * error[1], 1.0f),
-                         clip(p[PARAM_AZIMUTH_K_DE] / dt * change[1], 1.0f));
+                         clip(p[PARAM_AZIMUTH_K_DE] * inv_dt * change[1], 1.0f));
     /* the turning part gets only the torque the forward (braking) part leaves free */
     float limit = p[PARAM_TAU_MAX];
     float forward = clip(u_v, limit);
