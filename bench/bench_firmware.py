@@ -24,15 +24,20 @@ FLASH, SRAM = 248 * 1024, 8 * 1024  # Mega 2560 without the 8 KB bootloader sect
 
 def build(out: Path) -> None:
     for target in ("elf", "sim"):
-        subprocess.run(["make", "-C", str(FIRMWARE), target, f"BUILD={out}"], check=True,
-                       capture_output=True)
+        subprocess.run(
+            ["make", "-C", str(FIRMWARE), target, f"BUILD={out}"], check=True, capture_output=True
+        )
 
 
 def sizes(elf: Path) -> tuple[int, int]:
-    text = subprocess.run(["avr-size", "-A", str(elf)], capture_output=True, text=True,
-                          check=True).stdout
-    s = {f[0]: int(f[1]) for f in (ln.split() for ln in text.splitlines())
-         if len(f) == 3 and f[0].startswith(".")}
+    text = subprocess.run(
+        ["avr-size", "-A", str(elf)], capture_output=True, text=True, check=True
+    ).stdout
+    s = {
+        f[0]: int(f[1])
+        for f in (ln.split() for ln in text.splitlines())
+        if len(f) == 3 and f[0].startswith(".")
+    }
     return s[".text"] + s[".data"], s[".data"] + s[".bss"]
 
 
@@ -69,8 +74,10 @@ def main() -> None:
         build(out)
         elf = out / "mega" / "fapf_mega.elf"
         flash, ram = sizes(elf)
-        runs = {mode: control_steps(out / "sim" / "harness", elf, args.seconds, mode)
-                for mode in (sl.Mode.HOST, sl.Mode.ONBOARD)}
+        runs = {
+            mode: control_steps(out / "sim" / "harness", elf, args.seconds, mode)
+            for mode in (sl.Mode.HOST, sl.Mode.ONBOARD)
+        }
     period = 50 * F_CPU // 1000
     print("| firmware on the emulated ATmega2560 (16 MHz) | value |")
     print("|---|---|")
@@ -78,12 +85,18 @@ def main() -> None:
         name = mode.name.lower()
         print(f"| {name} mode: control steps measured | {steps} in {args.seconds:g} s emulated |")
         print(f"| {name} mode: cycles per control step (last) | {last} |")
-        print(f"| {name} mode: cycles per control step (worst) | {worst} "
-              f"({worst / F_CPU * 1e3:.2f} ms, {100 * worst / period:.1f} % of the 50 ms period) |")
-    print(f"| flash | {flash} B of {FLASH} B ({100 * flash / FLASH:.1f} %), "
-          f"headroom {FLASH - flash} B |")
-    print(f"| static RAM (.data + .bss) | {ram} B of {SRAM} B ({100 * ram / SRAM:.1f} %), "
-          f"headroom {SRAM - ram} B for the stack |")
+        print(
+            f"| {name} mode: cycles per control step (worst) | {worst} "
+            f"({worst / F_CPU * 1e3:.2f} ms, {100 * worst / period:.1f} % of the 50 ms period) |"
+        )
+    print(
+        f"| flash | {flash} B of {FLASH} B ({100 * flash / FLASH:.1f} %), "
+        f"headroom {FLASH - flash} B |"
+    )
+    print(
+        f"| static RAM (.data + .bss) | {ram} B of {SRAM} B ({100 * ram / SRAM:.1f} %), "
+        f"headroom {SRAM - ram} B for the stack |"
+    )
 
 
 if __name__ == "__main__":

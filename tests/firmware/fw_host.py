@@ -17,14 +17,27 @@ class FlcShape(C.Structure):
 
 
 class ApfObs(C.Structure):
-    _fields_ = [("x", C.c_float), ("y", C.c_float), ("theta", C.c_float),
-                ("cos_theta", C.c_float), ("sin_theta", C.c_float), ("ir", C.c_float * 5),
-                ("goal_x", C.c_float), ("goal_y", C.c_float)]
+    _fields_ = [
+        ("x", C.c_float),
+        ("y", C.c_float),
+        ("theta", C.c_float),
+        ("cos_theta", C.c_float),
+        ("sin_theta", C.c_float),
+        ("ir", C.c_float * 5),
+        ("goal_x", C.c_float),
+        ("goal_y", C.c_float),
+    ]
 
 
 class ApfOut(C.Structure):
-    _fields_ = [("v", C.c_float), ("theta", C.c_float), ("fx", C.c_float), ("fy", C.c_float),
-                ("force", C.c_float), ("obstacles", C.c_uint8)]
+    _fields_ = [
+        ("v", C.c_float),
+        ("theta", C.c_float),
+        ("fx", C.c_float),
+        ("fy", C.c_float),
+        ("force", C.c_float),
+        ("obstacles", C.c_uint8),
+    ]
 
 
 class FapfOut(C.Structure):
@@ -40,8 +53,14 @@ class HostLib:
         lib.crc16.restype = C.c_uint16
         lib.crc16.argtypes = [C.c_char_p, C.c_size_t]
         lib.frame_encode.restype = C.c_size_t
-        lib.frame_encode.argtypes = [C.c_uint8, C.c_uint8, C.c_uint16, C.c_char_p, C.c_uint8,
-                                     C.c_void_p]
+        lib.frame_encode.argtypes = [
+            C.c_uint8,
+            C.c_uint8,
+            C.c_uint16,
+            C.c_char_p,
+            C.c_uint8,
+            C.c_void_p,
+        ]
         lib.frame_parser_feed.argtypes = [C.c_void_p, C.c_uint8]
         lib.host_parser_size.restype = C.c_size_t
         lib.host_board_size.restype = C.c_size_t
@@ -68,8 +87,13 @@ class HostLib:
             getattr(lib, name).argtypes = [C.c_float, C.c_float]
         lib.params_set.argtypes = [C.c_void_p, C.c_uint8, C.c_float]
         lib.apf_plan.argtypes = [C.c_void_p, C.POINTER(ApfObs), C.POINTER(ApfOut)]
-        lib.fapf_plan.argtypes = [C.c_void_p, C.c_void_p, C.POINTER(ApfObs), C.c_float,
-                                  C.POINTER(FapfOut)]
+        lib.fapf_plan.argtypes = [
+            C.c_void_p,
+            C.c_void_p,
+            C.POINTER(ApfObs),
+            C.c_float,
+            C.POINTER(FapfOut),
+        ]
         lib.fuzzy_ctl_build.argtypes = [C.c_void_p, C.c_void_p]
         lib.fuzzy_ctl_reset.argtypes = [C.c_void_p]
         lib.fuzzy_ctl_step.argtypes = [C.c_void_p, C.c_void_p, *[C.c_float] * 5, C.c_void_p]

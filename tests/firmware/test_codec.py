@@ -9,8 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 payloads = st.binary(max_size=sl.MAX_PAYLOAD)
-frames = st.builds(sl.Frame, st.integers(0, 255), st.integers(0, 0xFFFF), payloads,
-                   st.integers(0, 255))
+frames = st.builds(
+    sl.Frame, st.integers(0, 255), st.integers(0, 0xFFFF), payloads, st.integers(0, 255)
+)
 
 
 def test_crc16_is_ccitt_false(fw):

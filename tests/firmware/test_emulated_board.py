@@ -112,8 +112,10 @@ def corruptions(wire: bytes, rng: random.Random) -> list[bytes]:
             out.append(bytes(flipped) + b"\x00")
     out += [body[:cut] + b"\x00" for cut in (1, 3, len(body) // 2, len(body) - 1)]
     out.append(body[:4] + body[5:] + b"\x00")  # a byte lost in the middle
-    out += [bytes(rng.randrange(1, 256) for _ in range(rng.randrange(1, 40))) + b"\x00"
-            for _ in range(6)]
+    out += [
+        bytes(rng.randrange(1, 256) for _ in range(rng.randrange(1, 40))) + b"\x00"
+        for _ in range(6)
+    ]
     out.append(bytes(rng.randrange(1, 256) for _ in range(200)) + b"\x00")
     out.append(body * 5 + b"\x00")  # valid frames run together past 72 bytes without a delimiter
     return out
@@ -123,8 +125,7 @@ def test_corrupted_frames_are_rejected_counted_and_never_acted_on(board):
     start_driving(board, 0.0, 0.0, watchdog_s=5.0)
     board.run_ms(60)
     before = board.telemetry()
-    bad = corruptions(board.frame(Msg.WHEEL_COMMAND, sl.wheel_command(1.0, 1.0)),
-                      random.Random(6))
+    bad = corruptions(board.frame(Msg.WHEEL_COMMAND, sl.wheel_command(1.0, 1.0)), random.Random(6))
     for wire in bad:
         board.write(wire)
         assert board.motors() == (0, 0)

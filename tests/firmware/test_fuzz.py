@@ -11,8 +11,13 @@ from fapf_plugins.robots import serial_link as sl
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-valid = st.builds(sl.Frame, st.integers(0, 255), st.integers(0, 0xFFFF),
-                  st.binary(max_size=sl.MAX_PAYLOAD), st.integers(0, 3)).map(sl.encode_frame)
+valid = st.builds(
+    sl.Frame,
+    st.integers(0, 255),
+    st.integers(0, 0xFFFF),
+    st.binary(max_size=sl.MAX_PAYLOAD),
+    st.integers(0, 3),
+).map(sl.encode_frame)
 
 
 @st.composite
@@ -35,15 +40,20 @@ def mutated(draw) -> bytes:
 
 
 no_delimiter = st.binary(min_size=73, max_size=300).map(lambda b: b.replace(b"\0", b"\1"))
-streams = st.lists(st.one_of(valid, mutated(), st.binary(max_size=120), no_delimiter,
-                             st.just(b"\0")), max_size=8).map(b"".join)
+streams = st.lists(
+    st.one_of(valid, mutated(), st.binary(max_size=120), no_delimiter, st.just(b"\0")), max_size=8
+).map(b"".join)
 
 
 @pytest.fixture(scope="module")
 def fuzz_driver(host_build):
-    proc = subprocess.Popen([str(host_build / "fuzz_frames")], stdin=subprocess.PIPE,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            env={"ASAN_OPTIONS": "detect_leaks=0:abort_on_error=1"})
+    proc = subprocess.Popen(
+        [str(host_build / "fuzz_frames")],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env={"ASAN_OPTIONS": "detect_leaks=0:abort_on_error=1"},
+    )
     yield proc
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 0, err.decode()[-3000:]
@@ -58,8 +68,9 @@ def run_c_parser(proc, data: bytes) -> tuple[list[sl.Frame], dict[str, int]]:
         assert line, f"fuzz driver died: {proc.stderr.read().decode()[-3000:]}"
         kind, *f = line.split()
         if kind == "E":
-            return frames, dict(zip(("ok", "oversize", "cobs", "length", "crc"), map(int, f),
-                                    strict=True))
+            return frames, dict(
+                zip(("ok", "oversize", "cobs", "length", "crc"), map(int, f), strict=True)
+            )
         version, type_, seq = map(int, f[:3])
         frames.append(sl.Frame(type_, seq, bytes.fromhex(f[3] if len(f) > 3 else ""), version))
 

@@ -18,7 +18,7 @@ from fapf_plugins.planners.fapf import FAPF
 from fw_host import ApfObs, ApfOut, FapfOut, FlcShape
 
 from fapf_core.fuzzy.pd import centres_from_ratios, pd_flc
-from fapf_core.interfaces import Context, Observation, Reference, RobotSpec
+from fapf_core.interfaces import Context, Observation, RobotSpec
 from fapf_core.mathutil import wrap
 
 DT = 0.05
@@ -57,13 +57,20 @@ def random_tuning(rng) -> dict[str, float]:
     FLC's own, which test_flc_agrees_with_the_python_fuzzy_pd checks shape set by shape set."""
     values = {}
     for var in ("e", "de", "u"):
-        shape = {"c3": rng.uniform(0.4, 1.0), "r2": rng.uniform(0.2, 0.9),
-                 "r1": rng.uniform(0.2, 0.9)}
-        values |= {f"{role}_{var}_{k}": x for role in ("velocity", "azimuth")
-                   for k, x in shape.items()}
+        shape = {
+            "c3": rng.uniform(0.4, 1.0),
+            "r2": rng.uniform(0.2, 0.9),
+            "r1": rng.uniform(0.2, 0.9),
+        }
+        values |= {
+            f"{role}_{var}_{k}": x for role in ("velocity", "azimuth") for k, x in shape.items()
+        }
     for role in ("velocity", "azimuth"):
-        values |= {f"{role}_k_e": rng.uniform(0.5, 10), f"{role}_k_de": rng.uniform(0, 3),
-                   f"{role}_k_u": rng.uniform(0.5, 5)}
+        values |= {
+            f"{role}_k_e": rng.uniform(0.5, 10),
+            f"{role}_k_de": rng.uniform(0, 3),
+            f"{role}_k_u": rng.uniform(0.5, 5),
+        }
     return values
 
 
@@ -73,8 +80,9 @@ def test_flc_agrees_with_the_python_fuzzy_pd(fw, seed):
     if seed is None:  # the plugin's defaults
         shapes = [(1.0, 2 / 3, 0.5)] * 3
     else:
-        shapes = [(rng.uniform(0.4, 1), rng.uniform(0.2, 0.9), rng.uniform(0.2, 0.9))
-                  for _ in range(3)]
+        shapes = [
+            (rng.uniform(0.4, 1), rng.uniform(0.2, 0.9), rng.uniform(0.2, 0.9)) for _ in range(3)
+        ]
     flc = C.create_string_buffer(fw.lib.host_flc_size())
     fw.lib.flc_build(flc, *(FlcShape(*s) for s in shapes), 4.0)
     python = pd_flc(*(centres_from_ratios(*s) for s in shapes))
@@ -146,8 +154,14 @@ def test_full_fapf_fc_step_agrees_over_a_sequence_with_state_carried(fw):
     pose, ir, goal = np.array([0.0, 0.0, 0.3]), np.full(5, IR_MAX), (15.0, 2.0)
     v, sides, worst = 0.0, set(), 0.0
     # phases of 3 s: obstacle ahead and on the right, clearing, ahead and on the left, clearing
-    drift = np.array([[-0.02, -0.03, -0.03, 0.01, 0.01], [0.04] * 5,
-                      [-0.02, 0.01, 0.01, -0.03, -0.03], [0.04] * 5])
+    drift = np.array(
+        [
+            [-0.02, -0.03, -0.03, 0.01, 0.01],
+            [0.04] * 5,
+            [-0.02, 0.01, 0.01, -0.03, -0.03],
+            [0.04] * 5,
+        ]
+    )
     for step in range(600):
         # a smooth random walk of pose, speed and readings, with obstacles coming and going
         bearing = np.arctan2(goal[1] - pose[1], goal[0] - pose[0])
@@ -160,8 +174,7 @@ def test_full_fapf_fc_step_agrees_over_a_sequence_with_state_carried(fw):
         ref = planner.plan(obs)
         torque = controller.control(ref, obs).values[0]
         out, got = FapfOut(), (C.c_float * 2)()
-        fw.lib.fapf_plan(state, params, C.byref(c_obs(pose, ir, goal)), C.c_float(DT),
-                         C.byref(out))
+        fw.lib.fapf_plan(state, params, C.byref(c_obs(pose, ir, goal)), C.c_float(DT), C.byref(out))
         fw.lib.fuzzy_ctl_step(ctl, params, out.v, out.theta, v, pose[2], DT, got)
         sides.add(int(ref.extras["side"][0]))
         assert out.risk == pytest.approx(ref.extras["risk"][0], abs=0.01), step

@@ -166,7 +166,11 @@ def test_onboard_mode_episode_of_a_paper_scenario_reaches_the_goal(pil):
     assert all(t.mode == sl.Mode.ONBOARD for t in telemetry)
     assert max(abs(t.pwm_right) + abs(t.pwm_left) for t in telemetry) > 100  # the board drove
     assert robot.restarts == 0 and robot.unconfirmed == 0
-    assert (telemetry[-1].err_crc, telemetry[-1].err_rejected, telemetry[-1].tx_dropped) == (0, 0, 0)
+    assert (telemetry[-1].err_crc, telemetry[-1].err_rejected, telemetry[-1].tx_dropped) == (
+        0,
+        0,
+        0,
+    )
 
 
 def test_a_silent_board_fails_with_port_last_frame_and_what_timed_out():
