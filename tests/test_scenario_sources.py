@@ -1,4 +1,4 @@
-"""BARN and MovingAI scenario sources, read from the real datasets (../shared/data)."""
+"""BARN and MovingAI scenario sources, read from real copies of the datasets (tests/data)."""
 
 from __future__ import annotations
 
@@ -15,8 +15,14 @@ from fapf_core.registry import get_registry
 from fapf_core.study.sources import default_data_root, resolve_scenarios
 from fapf_core.world import World
 
-DATA = default_data_root()
-pytestmark = pytest.mark.skipif(not (DATA / "barn").is_dir(), reason="no shared BARN data")
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.fixture(autouse=True)
+def data_root(monkeypatch):
+    """Point the sources at the test copies (unmodified subsets of the datasets)."""
+    monkeypatch.setenv("FAPF_DATA", str(DATA))
+    assert default_data_root() == DATA
 
 
 def resolve(refs, settings=None, base=Path(".")):
