@@ -328,3 +328,19 @@ def test_a_tuning_stage_feeds_its_tuned_parameters_to_the_trials(tmp_path, capsy
     capsys.readouterr()
     assert main(["study", "status", str(path)]) == 0  # reads the stage's file, no re-tuning
     assert "TUNED-PID" in capsys.readouterr().out
+
+
+def test_dask_executor_joins_an_existing_cluster_by_address(tmp_path, reference):
+    """--scheduler tcp://host:port: a cluster started elsewhere (here by the test) runs them."""
+    from distributed import LocalCluster
+
+    study = load_study_file(write_study(tmp_path))
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tcp://")
+        summary = run_study(
+            study, out=tmp_path / "remote", executor="dask", scheduler=address, progress=False
+        )
+    assert summary.ran == 16
+    table = fapf_core.load_study(tmp_path / "remote")
+    pd.testing.assert_frame_equal(comparable(table), comparable(reference[1]))
