@@ -1,4 +1,4 @@
-"""A study killed with SIGKILL mid-run resumes to exactly the rows of an uninterrupted run."""
+"""Stopping a study: SIGKILL resumes to the uninterrupted rows; Ctrl-C keeps what is done."""
 
 from __future__ import annotations
 
@@ -55,3 +55,20 @@ def test_sigkill_then_resume_gives_the_uninterrupted_table(tmp_path):
     pd.testing.assert_frame_equal(comparable(resumed), comparable(fapf_core.load_study(reference)))
     again = run_study(load_study_file(path), executor="inprocess", progress=False)
     assert again.ran == 0 and again.skipped == 16
+
+
+def test_ctrl_c_stops_cleanly_and_keeps_what_is_done(tmp_path):
+    path = write_study(tmp_path, max_batch=1)
+    trials_dir = tmp_path / "results" / "mini" / "trials"
+    proc = _start(path)
+    deadline = time.monotonic() + 120
+    while len(_parts(trials_dir)) < 2 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C in a terminal reaches the whole process group
+    out, err = proc.communicate(timeout=60)
+    assert b"interrupted" in out, err.decode()
+    assert b"Traceback" not in err
+    kept = fapf_core.load_study(path)
+    assert 2 <= len(kept) < 16 and (kept["status"] == "ok").all()
+    summary = run_study(load_study_file(path), executor="inprocess", progress=False)
+    assert summary.skipped == len(kept) and len(fapf_core.load_study(path)) == 16

@@ -1,7 +1,8 @@
 """Process-pool executor (the default): one worker process per core on this machine.
 
 Workers are forked where the OS allows it, so they start with fapf already imported; they
-ignore SIGINT so that Ctrl-C reaches only the study runner, which then cancels the pool.
+ignore SIGINT so that Ctrl-C reaches only the study runner, which then drops the pending tasks
+and waits for the running ones.
 """
 
 from __future__ import annotations
@@ -38,12 +39,11 @@ class PoolExecutor(Executor):
             yield future.result()
 
     def cancel(self) -> None:
-        for future in self.futures:
-            future.cancel()
-        processes = list(getattr(self.pool, "_processes", {}).values())
-        self.pool.shutdown(wait=False, cancel_futures=True)
-        for process in processes:
-            process.terminate()
+        """Drop the pending tasks and let the running ones end (at most one rollout per worker).
+
+        Terminating busy workers instead makes the pool's manager thread fail on the cancelled
+        futures (InvalidStateError), which is not a clean stop."""
+        self.pool.shutdown(wait=True, cancel_futures=True)
 
     def close(self) -> None:
         self.pool.shutdown(wait=True, cancel_futures=True)
