@@ -328,6 +328,10 @@ def test_a_tuning_stage_feeds_its_tuned_parameters_to_the_trials(tmp_path, capsy
     capsys.readouterr()
     assert main(["study", "status", str(path)]) == 0  # reads the stage's file, no re-tuning
     assert "TUNED-PID" in capsys.readouterr().out
+    assert main(["study", "report", str(path), "--no-rerun"]) == 0
+    report = tmp_path / "results" / "mini" / "report"
+    assert "![TUNED-PID](convergence_TUNED-PID.png)" in (report / "report.md").read_text()
+    assert (report / "convergence_TUNED-PID.png").stat().st_size > 10_000
 
 
 def test_dask_executor_joins_an_existing_cluster_by_address(tmp_path, reference):

@@ -18,11 +18,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from ..plots import draw_world  # noqa: E402
+from ..tomlio import read_toml  # noqa: E402
 from ..world import World  # noqa: E402
 from .claims import PAPER_SCENARIOS, check_claims  # noqa: E402
 from .expand import Study  # noqa: E402
 from .store import load_study, load_trajectories  # noqa: E402
 from .trial import Trial  # noqa: E402
+from .tuning import tuned_file  # noqa: E402
 from .worker import BatchTask, _rollout  # noqa: E402
 
 PAPER_SCHEMES = {"APF-PID", "FAPF-PID", "FAPF-FC"}
@@ -149,6 +151,35 @@ def _claims_section(table: pd.DataFrame) -> list[str]:
     return [*lines, ""]
 
 
+def _tuned_files(study: Study, out: str | Path | None) -> dict[str, Path]:
+    """Per scheme, the parameter file its tuned values came from (tuning stage or params_file)."""
+    files = {}
+    for label, scheme in study.spec.schemes.items():
+        if scheme.tune is not None:
+            files[label] = tuned_file(study, label, out)
+        elif scheme.params_file:
+            files[label] = study.path.parent / scheme.params_file
+    return files
+
+
+def _convergence_section(study: Study, out: str | Path | None, folder: Path) -> list[str]:
+    """The PSO convergence of each scheme's tuned parameters, from the files' provenance."""
+    from ..tune_plots import plot_convergence  # matplotlib-heavy: only when reporting
+
+    lines = ["## Tuning convergence", ""]
+    for label, path in _tuned_files(study, out).items():
+        history = read_toml(path).get("provenance", {}).get("history", {}) if path.exists() else {}
+        if not history.get("best"):
+            continue
+        name = f"convergence_{label}.png"
+        pairs = list(zip(history["best"], history["mean"], strict=True))
+        plot_convergence(pairs, folder / name, title=f"{label}: {path.name}")
+        lines += [f"### {label}", "", f"From `{path}`.", "", f"![{label}]({name})", ""]
+    if len(lines) == 2:
+        lines += ["No scheme of this study has tuned parameters with a history.", ""]
+    return lines
+
+
 def write_report(study: Study, *, out: str | Path | None = None, rerun: bool = True) -> Path:
     """Write <out>/report/report.md and its figures; return the Markdown file's path."""
     root = study.out_dir(out)
@@ -192,7 +223,7 @@ def write_report(study: Study, *, out: str | Path | None = None, rerun: bool = T
             continue
         names = plot_scenario(label, trials, traj, folder)
         lines += [f"### {label}", "", *(f"![{label}]({n})" for n in names), ""]
-    lines += ["Tuning convergence: this study has no tuning stage (see `fapf tune`).", ""]
+    lines += _convergence_section(study, out, folder)
     lines += _versions(table)
     (folder / "report.md").write_text("\n".join(lines) + "\n")
     return folder / "report.md"
