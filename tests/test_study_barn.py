@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fapf_core.cli import main
 from fapf_testing import ROOT
+
+from fapf_core.cli import main
 
 
 def test_barn_study_reports_success_collisions_and_score_per_scheme(tmp_path: Path):
