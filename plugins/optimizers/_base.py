@@ -78,6 +78,10 @@ class PopulationOptimizer(Optimizer):
         self._ones = np.ones(self.n)
         self._better = np.zeros(self.n, dtype=bool)
         self._better_rows = self._better[:, None]  # (N, 1) view: selects whole rows
+        self._setup()
+
+    def _setup(self) -> None:  # noqa: B027 - optional: most settings need no derived state
+        """Check the algorithm's own settings and precompute what it needs (after __init__)."""
 
     def refuse(self, field: str, reason: str) -> ConfigError:
         """A ConfigError naming this plugin and `field`, for checks across parameters."""

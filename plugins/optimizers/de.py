@@ -21,8 +21,7 @@ inside the box without piling them up on the bounds as clipping does.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 
@@ -55,15 +54,7 @@ class DE(PopulationOptimizer):
     Params = DEParams
     size_field = "population_size"
 
-    def __init__(
-        self,
-        lower: Sequence[float],
-        upper: Sequence[float],
-        params: Any = None,
-        *,
-        seed: int | None = None,
-    ) -> None:
-        super().__init__(lower, upper, params, seed=seed)
+    def _setup(self) -> None:
         if self.params.f_min > self.params.f_max:
             raise self.refuse(
                 "f_min", f"f_min = {self.params.f_min} exceeds f_max = {self.params.f_max}"

@@ -35,8 +35,7 @@ about fifteen numpy calls on (N, D) arrays; nothing loops over particles in Pyth
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 
@@ -98,15 +97,7 @@ class PSO(PopulationOptimizer):
     Params = PSOParams
     size_field = "swarm_size"
 
-    def __init__(
-        self,
-        lower: Sequence[float],
-        upper: Sequence[float],
-        params: Any = None,
-        *,
-        seed: int | None = None,
-    ) -> None:
-        super().__init__(lower, upper, params, seed=seed)
+    def _setup(self) -> None:
         p = self.params
         if p.topology == "ring" and 2 * p.neighbours + 1 > self.n:
             raise self.refuse(
