@@ -10,7 +10,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from .errors import ConfigError, did_you_mean
-from .tomlio import read_toml
+from .tomlio import invalid, read_toml
 
 Point = tuple[float, float]
 Positive = Annotated[float, Field(gt=0)]
@@ -103,13 +103,6 @@ class Scenario(Model):
         return self
 
 
-def _key_path(loc: tuple[int | str, ...]) -> str:
-    out = ""
-    for part in loc:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
-    return out
-
-
 def _all_keys() -> set[str]:
     models = (Scenario, Start, Goal, Circle, Polygon, Wall, Grid, Moving, Motion)
     return {key for model in models for key in model.model_fields}
@@ -120,15 +113,7 @@ def parse_scenario(data: dict, source: str) -> Scenario:
     try:
         return Scenario.model_validate(data)
     except ValidationError as exc:
-        # a misspelt key also makes its correct key "missing": report the misspelling
-        err = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")[0]
-        key = _key_path(tuple(err["loc"]))
-        reason = err["msg"]
-        if err["type"] == "extra_forbidden":
-            reason = f"unknown key{did_you_mean(str(err['loc'][-1]), _all_keys())}"
-        elif err["type"] == "missing":
-            reason = "required key is missing"
-        raise ConfigError(source, key, reason) from None
+        raise invalid(exc, source, _all_keys()) from None
 
 
 def builtin_scenarios() -> list[str]:

@@ -1,12 +1,15 @@
-"""Reading fapf's TOML data files with errors that name the file."""
+"""Reading and validating fapf's TOML data files, with errors that name the file and key."""
 
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-from .errors import ConfigError
+from pydantic import ValidationError
+
+from .errors import ConfigError, did_you_mean
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
@@ -20,3 +23,26 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise ConfigError(str(path), "", "is a directory, expected a TOML file") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError(str(path), "", f"not valid TOML: {exc}") from None
+
+
+def key_path(loc: tuple[int | str, ...]) -> str:
+    """A pydantic error location as a TOML key path: ``circles[0].radius``."""
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+def invalid(exc: ValidationError, source: str, known: Iterable[str]) -> ConfigError:
+    """The first problem of a validation error, naming the file and key path.
+
+    A misspelt key also makes its correct key "missing": the misspelling is reported first,
+    with the closest of the `known` keys.
+    """
+    err = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")[0]
+    reason = err["msg"]
+    if err["type"] == "extra_forbidden":
+        reason = f"unknown key{did_you_mean(str(err['loc'][-1]), known)}"
+    elif err["type"] == "missing":
+        reason = "required key is missing"
+    return ConfigError(source, key_path(tuple(err["loc"])), reason)

@@ -8,7 +8,6 @@ error names the study file, the key path that set the value and the valid choice
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,7 +18,8 @@ from ..build import ROLES, load_params_file
 from ..errors import ConfigError, did_you_mean
 from ..params import build_params
 from ..registry import get_registry
-from ..scenario import Scenario, _key_path
+from ..scenario import Scenario
+from ..tomlio import invalid, read_toml
 from .model import Scheme, StudyFile, all_keys
 from .sources import resolve_scenarios
 from .sweep import variations
@@ -51,23 +51,10 @@ class Study:
 
 def read_study_file(path: str | Path) -> StudyFile:
     """Parse and validate the TOML; errors name the file and the key path."""
-    path = Path(path)
     try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(str(path), "", "file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(str(path), "", f"not valid TOML: {exc}") from None
-    try:
-        return StudyFile.model_validate(data)
+        return StudyFile.model_validate(read_toml(path))
     except ValidationError as exc:
-        err = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")[0]
-        reason = err["msg"]
-        if err["type"] == "extra_forbidden":
-            reason = f"unknown key{did_you_mean(str(err['loc'][-1]), all_keys())}"
-        elif err["type"] == "missing":
-            reason = "required key is missing"
-        raise ConfigError(str(path), _key_path(tuple(err["loc"])), reason) from None
+        raise invalid(exc, str(path), all_keys()) from None
 
 
 def load_study(
