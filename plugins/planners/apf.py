@@ -73,6 +73,10 @@ class PotentialField(Planner):
         self._layout_angles: Array | None = None
 
     def plan(self, obs: Observation) -> Reference:
+        return self.apf_reference(obs)[0]
+
+    def apf_reference(self, obs: Observation) -> tuple[Reference, Array]:
+        """The APF reference and the braking limit inside it (for layers built on the APF)."""
         to_goal = obs.goal - obs.pose[:, :2]
         d_goal = np.maximum(np.hypot(to_goal[:, 0], to_goal[:, 1]), 1e-9)
         d_obs, towards_x, towards_y = self._obstacles(obs)  # (B, K) each
@@ -87,9 +91,10 @@ class PotentialField(Planner):
         magnitude = np.hypot(force_x, force_y)
         speed = np.minimum(self.ctx.spec.v_max, self.p.speed_gain * magnitude)
         speed *= np.maximum(np.cos(theta - obs.pose[:, 2]), 0.0)  # cos needs no angle wrap
-        speed = np.minimum(speed, self.braking_speed(obs))
+        brake = self.braking_speed(obs)
+        speed = np.minimum(speed, brake)
         obstacles = np.add.reduce(keep, axis=1, dtype=int)
-        return Reference(speed, theta, {"force": magnitude, "obstacles": obstacles})
+        return Reference(speed, theta, {"force": magnitude, "obstacles": obstacles}), brake
 
     def braking_speed(self, obs: Observation) -> Array:
         """The speed from which the robot can still stop short of what its forward rays see:

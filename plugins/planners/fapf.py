@@ -85,13 +85,13 @@ class FAPF(ModifiedAPF):
         self.hold = np.zeros(self.batch)  # reference heading while avoiding
 
     def plan(self, obs: Observation) -> Reference:
-        apf = super().plan(obs)
+        apf, brake = self.apf_reference(obs)
         p = self.p
         left, right, heading = obs.left, obs.right, obs.pose[:, 2]
         d_goal = np.hypot(*(obs.goal - obs.pose[:, :2]).T)
         front = self._normalised(obs.front, obs)
         risk = self.avoid.risk(front, self._normalised(np.minimum(left, right), obs))
-        pull = p.zeta * np.minimum(d_goal, p.d_star)
+        pull = self.attraction(d_goal)
         to_goal = np.arctan2(obs.goal[:, 1] - obs.pose[:, 1], obs.goal[:, 0] - obs.pose[:, 0])
         pushed_back = np.cos(apf.theta - to_goal) < 0  # repulsion outweighs the attraction
         weak = apf.extras["force"] < p.stuck_ratio * pull
@@ -112,7 +112,7 @@ class FAPF(ModifiedAPF):
         self.hold = wrap(heading + lead)
         theta = np.where(avoiding, self.hold, apf.theta)
         v_avoid = speed * self.ctx.spec.v_max * np.maximum(np.cos(lead), 0.0)
-        v = np.where(avoiding, np.minimum(v_avoid, self.braking_speed(obs)), apf.v)
+        v = np.where(avoiding, np.minimum(v_avoid, brake), apf.v)
         return Reference(v, theta, {**apf.extras, "risk": risk, "side": self.side.copy()})
 
     def _normalised(self, distance: np.ndarray, obs: Observation) -> np.ndarray:
