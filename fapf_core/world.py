@@ -95,10 +95,6 @@ class World:
         """Goal position (2,) at time t."""
         return self.goal_fixed if self.goal_path is None else self.goal_path.position(t)
 
-    def raycast(self, origin: Array, angles: Array, t: float) -> Array:
-        """Range (B, K) from origins (B, 2) along absolute angles (B, K) to the first obstacle."""
-        return geometry.raycast(origin, angles, self.circles_at(t), self.segments)
-
     def clearance(self, points: Array, t: float) -> Array:
         """Signed distance (B,) from points to the nearest obstacle surface (< 0 inside)."""
         d = geometry.clearance(points, self.circles_at(t), self.segments)
