@@ -19,7 +19,7 @@ from .interfaces import (
 )
 from .params import Params, param
 from .scenario import Scenario, load_scenario
-from .study.store import load_study, load_trajectories
+from .study.store import load_frames, load_study, load_trajectories
 
 try:
     __version__ = version("fapf")
@@ -47,6 +47,7 @@ __all__ = [
     "Scenario",
     "Truth",
     "load_scenario",
+    "load_frames",
     "load_study",
     "load_trajectories",
     "param",

@@ -11,6 +11,7 @@ from . import __version__
 from .build import ROLES, load_params_file, make, parse_overrides
 from .episode import LoopSettings, run_episode
 from .errors import FapfError
+from .interfaces import Robot
 from .params import describe
 from .registry import BASES, get_registry
 from .scenario import builtin_scenarios, load_scenario
@@ -74,6 +75,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         role: make(kind, roles[role]["name"], [roles[role]["params"]] * args.batch, seed=seeds)
         for role, kind in (("robot", "robot"), ("planner", "planner"), ("controller", "controller"))
     }
+    if args.frames and type(plugins["robot"]).episode_log is Robot.episode_log:
+        raise FapfError(f"--frames: robot {roles['robot']['name']!r} keeps no frame log")
     record = bool(args.plot or args.animate or args.trajectory)
     result = run_episode(
         scenario,
@@ -101,6 +104,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.trajectory:
         result.trajectory_frame().to_parquet(args.trajectory)
         print(f"wrote {args.trajectory}")
+    if args.frames:
+        result.robot_log.to_parquet(args.frames)
+        print(f"wrote {args.frames}")
     return 0
 
 
@@ -140,6 +146,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="PNG", help="write the map and time-series figure")
     p.add_argument("--animate", metavar="GIF", help="write an animation")
     p.add_argument("--trajectory", metavar="PARQUET", help="write the trajectory table")
+    p.add_argument(
+        "--frames", metavar="PARQUET", help="write the robot's frame log (the serial robot's)"
+    )
     p.set_defaults(func=cmd_run)
 
     from .study.cli import register as register_study

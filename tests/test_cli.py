@@ -54,6 +54,7 @@ def test_params_file_and_batch(cli, tmp_path):
         (["run", "gnron", "--batch", "0"], "--batch must be >= 1"),
         (["run", "gnron", "--dt", "fast"], "invalid float value"),
         (["run", "gnron", "--params", "missing.toml"], "missing.toml: file not found"),
+        (["run", "gnron", "--frames", "f.parquet"], "robot 'sim' keeps no frame log"),
         (["frobnicate"], "invalid choice"),
     ],
 )

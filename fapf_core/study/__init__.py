@@ -1,12 +1,12 @@
 """Studies: expand a study file into trials, run them on an executor, store tidy Parquet tables.
 
 Public entry points: `load_study_file` (validate and expand), `run_study`, and for notebooks
-`load_study` / `load_trajectories` (also exported from `fapf_core`).
+`load_study` / `load_trajectories` / `load_frames` (also exported from `fapf_core`).
 """
 
 from typing import Any
 
-from .store import RUN_COLUMNS, load_study, load_trajectories
+from .store import RUN_COLUMNS, load_frames, load_study, load_trajectories
 
 _LAZY = {
     "Study": ("expand", "Study"),
@@ -30,6 +30,7 @@ __all__ = [
     "RUN_COLUMNS",
     "RunSummary",
     "Study",
+    "load_frames",
     "load_study",
     "load_study_file",
     "load_trajectories",

@@ -98,7 +98,7 @@ def _commit(store: StudyStore, study: Study, task: BatchTask, result: BatchResul
     by_id = {row["trial_id"]: row for row in result.rows}
     now = dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
     rows = [{**config_row(study, t), **by_id[t.trial_id], "finished_at": now} for t in task.trials]
-    store.commit(rows, result.trajectories)
+    store.commit(rows, result.trajectories, result.frames)
     return sum(row["status"] != "ok" for row in rows)
 
 

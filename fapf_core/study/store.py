@@ -4,11 +4,14 @@ Layout of a study's output folder::
 
     trials/part-<hash>.parquet        one row per trial (the table `load_study` returns)
     trajectories/part-<hash>.parquet  long format keyed by trial_id (when recorded)
+    frames/part-<hash>.parquet        the robot's log keyed by trial_id and step (serial frames
+                                      of a physical trial: time, direction, type, seq, fields)
 
 A part is complete or absent: it is written under a hidden temporary name, flushed to disk
 and renamed (atomic on POSIX), so a SIGKILL leaves at most a stray ``.tmp-*`` file, which
-readers ignore.  The trajectory part is committed before the trial part that refers to it, so
-every trial row found has its trajectories.  A trial counts as done once its row exists.
+readers ignore.  Trajectory and frame parts are committed before the trial part that refers to
+them, so every trial row found has its trajectories and frames.  A trial counts as done once its
+row exists.
 """
 
 from __future__ import annotations
@@ -67,6 +70,7 @@ class StudyStore:
         self.root = Path(root)
         self.trials_dir = self.root / "trials"
         self.traj_dir = self.root / "trajectories"
+        self.frames_dir = self.root / "frames"
 
     def done_ids(self) -> set[str]:
         """Ids of every trial with a committed row."""
@@ -75,11 +79,18 @@ class StudyStore:
             ids.update(pq.read_table(part, columns=["trial_id"]).column(0).to_pylist())
         return ids
 
-    def commit(self, rows: list[dict], trajectories: pd.DataFrame | None) -> None:
-        """Store one finished batch: trajectories first, then the rows that mark it done."""
+    def commit(
+        self,
+        rows: list[dict],
+        trajectories: pd.DataFrame | None,
+        frames: pd.DataFrame | None = None,
+    ) -> None:
+        """Store one finished batch: trajectories and frames first, then the rows that mark it
+        done."""
         key = ",".join(sorted(row["trial_id"] for row in rows))
-        if trajectories is not None and len(trajectories):
-            write_part(self.traj_dir, trajectories, key)
+        for folder, table in ((self.traj_dir, trajectories), (self.frames_dir, frames)):
+            if table is not None and len(table):
+                write_part(folder, table, key)
         write_part(self.trials_dir, rows_table(rows), key)
 
 
@@ -120,9 +131,18 @@ def load_study(path: str | Path) -> pd.DataFrame:
 
 def load_trajectories(path: str | Path, trial_ids: Sequence[str] | None = None) -> pd.DataFrame:
     """The long trajectory table of the given trials (all when None), sorted by trial and step."""
-    store = StudyStore(output_dir(path))
+    return _load_keyed(StudyStore(output_dir(path)).traj_dir, trial_ids)
+
+
+def load_frames(path: str | Path, trial_ids: Sequence[str] | None = None) -> pd.DataFrame:
+    """The robot log (serial frames of physical trials) of the given trials (all when None),
+    sorted by trial and step; join it to the trajectory on (trial_id, step)."""
+    return _load_keyed(StudyStore(output_dir(path)).frames_dir, trial_ids)
+
+
+def _load_keyed(folder: Path, trial_ids: Sequence[str] | None) -> pd.DataFrame:
     filters = None if trial_ids is None else [("trial_id", "in", list(trial_ids))]
-    frame = _read(_parts(store.traj_dir), filters=filters).to_pandas()
+    frame = _read(_parts(folder), filters=filters).to_pandas()
     if frame.empty:
         return frame
     return frame.sort_values(["trial_id", "step"], kind="stable").reset_index(drop=True)

@@ -14,7 +14,7 @@ import socket
 import threading
 import time
 import traceback
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from ..build import make
-from ..episode import LoopSettings, run_episode
+from ..episode import EpisodeResult, LoopSettings, run_episode
 from .trial import Trial
 
 
@@ -46,6 +46,7 @@ class BatchTask:
 class BatchResult:
     rows: list[dict[str, Any]]
     trajectories: pd.DataFrame | None
+    frames: pd.DataFrame | None = None  # the robot's log (serial frames), keyed by trial_id
 
 
 @contextmanager
@@ -67,7 +68,10 @@ def _deadline(seconds: float | None) -> Iterator[None]:
         signal.signal(signal.SIGALRM, previous)
 
 
-def _rollout(task: BatchTask, trials: tuple[Trial, ...]) -> tuple[list[dict], pd.DataFrame | None]:
+Tables = tuple[pd.DataFrame | None, pd.DataFrame | None]
+
+
+def _rollout(task: BatchTask, trials: tuple[Trial, ...]) -> tuple[list[dict], Tables]:
     seeds = [t.seed for t in trials]
     first = trials[0]
     plugins = {
@@ -81,12 +85,25 @@ def _rollout(task: BatchTask, trials: tuple[Trial, ...]) -> tuple[list[dict], pd
     plugins["robot"].close()
     metrics = result.metrics_frame().drop(columns="episode").to_dict("records")
     rows = [{**m, "status": "ok"} for m in metrics]
+    return [_plain(r) for r in rows], episode_tables(result, trials, task)
+
+
+def episode_tables(result: EpisodeResult, trials: tuple[Trial, ...], task: BatchTask) -> Tables:
+    """The trajectory (when recorded, every `stride`-th step) and the robot's log (always: the
+    frames of a physical trial are its raw data), both keyed by trial_id instead of episode."""
     traj = None
     if task.record:
         traj = result.trajectory_frame()
-        traj = traj[traj["step"] % task.stride == 0]
-        traj.insert(0, "trial_id", np.asarray([t.trial_id for t in trials])[traj.pop("episode")])
-    return [_plain(r) for r in rows], traj
+        traj = _by_trial(traj[traj["step"] % task.stride == 0], trials)
+    log = result.robot_log
+    frames = _by_trial(log, trials) if isinstance(log, pd.DataFrame) and len(log) else None
+    return traj, frames
+
+
+def _by_trial(frame: pd.DataFrame, trials: tuple[Trial, ...]) -> pd.DataFrame:
+    frame = frame.copy()
+    frame.insert(0, "trial_id", np.asarray([t.trial_id for t in trials])[frame.pop("episode")])
+    return frame.reset_index(drop=True)
 
 
 def _plain(row: dict[str, Any]) -> dict[str, Any]:
@@ -105,11 +122,11 @@ def _failure(status: str, exc: BaseException) -> dict[str, Any]:
 def run_batch(task: BatchTask) -> BatchResult:
     """Run the task's trials as one rollout (or one by one after a failure)."""
     start = time.perf_counter()
-    frames: list[pd.DataFrame] = []
+    tables: list[Tables] = []
     try:
         with _deadline(task.timeout):
-            rows, traj = _rollout(task, task.trials)
-        frames += [] if traj is None else [traj]
+            rows, tabled = _rollout(task, task.trials)
+        tables.append(tabled)
     except RolloutTimeout as exc:
         rows = [_failure("timeout", exc) for _ in task.trials]
     except Exception:
@@ -117,8 +134,8 @@ def run_batch(task: BatchTask) -> BatchResult:
         for trial in task.trials:
             try:
                 with _deadline(task.timeout):
-                    (row,), traj = _rollout(task, (trial,))
-                frames += [] if traj is None else [traj]
+                    (row,), tabled = _rollout(task, (trial,))
+                tables.append(tabled)
             except RolloutTimeout as exc:
                 row = _failure("timeout", exc)
             except Exception as exc:
@@ -130,5 +147,9 @@ def run_batch(task: BatchTask) -> BatchResult:
         row.update(
             trial_id=trial.trial_id, wall_time=wall, batch_size=len(task.trials), worker=worker
         )
-    trajectories = pd.concat(frames, ignore_index=True) if frames else None
-    return BatchResult(rows, trajectories)
+    return BatchResult(rows, _concat(t[0] for t in tables), _concat(t[1] for t in tables))
+
+
+def _concat(parts: Iterable[pd.DataFrame | None]) -> pd.DataFrame | None:
+    found = [p for p in parts if p is not None]
+    return pd.concat(found, ignore_index=True) if found else None

@@ -25,6 +25,10 @@ from fapf_core.errors import ConfigError, FapfError
 from fapf_core.interfaces import Command
 from fapf_core.registry import get_registry
 from fapf_core.scenario import load_scenario, parse_scenario
+from fapf_core.study import load_frames, load_trajectories
+from fapf_core.study.store import StudyStore
+from fapf_core.study.trial import Trial
+from fapf_core.study.worker import BatchTask, episode_tables
 
 BODY = {"preset": "deng"}
 SHORT = {
@@ -99,6 +103,27 @@ def test_same_episode_twice_gives_identical_trajectories_and_frames(pil):
     for key in ("pose", "odom", "command", "ir", "velocity"):
         assert np.array_equal(a.trajectory[key], b.trajectory[key]), key
     assert frames_a.equals(frames_b)
+
+
+def test_a_physical_trial_stores_every_frame_in_the_study_tables(pil, tmp_path):
+    """The study worker keeps the serial robot's frame log beside the trajectory, keyed by trial,
+    so physical trials land in the same tables as simulated ones (joined on trial_id, step)."""
+    scenario = parse_scenario({**SHORT, "time_limit": 3.0}, "test")
+    plant, robot = pil(scenario)
+    result = episode(scenario, robot, record=True)
+    trial = Trial("pil-0", 0, "pil", "short", scenario, {}, {}, 0, {})
+    task = BatchTask((trial,), {}, record=True, stride=1, timeout=None)
+    traj, frames = episode_tables(result, (trial,), task)
+    StudyStore(tmp_path).commit([{"trial_id": "pil-0", "status": "ok"}], traj, frames)
+    stored = load_frames(tmp_path)
+    assert len(stored) == len(robot.episode_log()) > 2 * int(result.end_step[0])
+    assert set(stored.trial_id) == {"pil-0"}
+    assert set(stored.type) >= {"HELLO", "START", "TELEMETRY", "WHEEL_COMMAND"}
+    joined = stored[stored.type == "WHEEL_COMMAND"].merge(
+        load_trajectories(tmp_path), on=["trial_id", "step"], validate="one_to_one"
+    )
+    sent = [json.loads(f)["right"] for f in joined.fields]
+    assert sent == pytest.approx(np.clip(joined["u_right"] / 1.87, -1, 1), abs=1e-12)
 
 
 def test_reconnects_after_the_link_drops_and_drives_on(pil):
