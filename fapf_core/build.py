@@ -22,17 +22,17 @@ def parse_value(text: str) -> Any:
         return text
 
 
-def parse_overrides(items: Sequence[str]) -> dict[str, dict[str, Any]]:
+def parse_overrides(items: Sequence[str], option: str = "--set") -> dict[str, dict[str, Any]]:
     """['planner.zeta=2', 'robot.payload_mass=50'] -> {'planner': {'zeta': 2}, ...}."""
     out: dict[str, dict[str, Any]] = {role: {} for role in ROLES}
     for item in items:
         key, sep, value = item.partition("=")
         role, dot, name = key.strip().partition(".")
         if not sep or not dot or not name:
-            raise ConfigError("--set", item, "expected ROLE.NAME=VALUE, e.g. planner.zeta=2")
+            raise ConfigError(option, item, "expected ROLE.NAME=VALUE, e.g. planner.zeta=2")
         if role not in out:
             raise ConfigError(
-                "--set",
+                option,
                 item,
                 f"unknown role {role!r}{did_you_mean(role, ROLES)}; roles: {', '.join(ROLES)}",
             )

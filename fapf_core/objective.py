@@ -10,13 +10,19 @@ and failure is 1 when the goal was not reached.  A point's fitness is the mean s
 scenario x seed.  The failure and collision penalties are on by default: without them an
 episode that crashes early has a short, small-error record and would look good.
 
-Batching: N points x S seeds run as one rollout of B = N S episodes per scenario (item i S + s
-is point i with seed s).  Episodes are bit-identical whatever else is in their batch, so a
-point's fitness does not depend on the rest of the swarm.
+Conditions (robust tuning): fixed parameters can take several values, e.g. the payload 0 and
+50 kg of the paper's Table 5; every combination is a condition, and a point's fitness is the
+mean over scenarios x conditions x seeds.
+
+Batching: N points x C conditions x S seeds run as one rollout of B = N C S episodes per
+scenario (item (i C + c) S + s is point i in condition c with seed s).  Episodes are
+bit-identical whatever else is in their batch, so a point's fitness does not depend on the rest
+of the swarm.
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -67,6 +73,22 @@ def parse_weights(text: str | Mapping[str, float] | None, *, source: str = "--we
     return weights
 
 
+Condition = dict[str, dict[str, Any]]  # role -> {name: value}
+
+
+def conditions(vary: Mapping[str, Sequence[Any]] | None) -> list[Condition]:
+    """Every combination of the varied values ('role.name' -> values), as role -> {name: value};
+    one empty condition when nothing varies."""
+    axes = [(key.partition("."), list(values)) for key, values in (vary or {}).items()]
+    out = []
+    for combo in itertools.product(*(values for _, values in axes)):
+        condition: Condition = {}
+        for ((role, _, name), _), value in zip(axes, combo, strict=True):
+            condition.setdefault(role, {})[name] = value
+        out.append(condition)
+    return out
+
+
 @dataclass(frozen=True)
 class Space:
     """The search box: coordinate j sets parameter `keys[j]` = (role, name); `start` is the base."""
@@ -100,7 +122,8 @@ class Evaluation:
 
 
 class Objective:
-    """Scores (N, D) points of `space` by running every scenario x seed (one rollout each)."""
+    """Scores (N, D) points of `space` by running every scenario x condition x seed (one
+    rollout per scenario)."""
 
     def __init__(
         self,
@@ -110,29 +133,41 @@ class Objective:
         space: Space,
         *,
         seeds: Sequence[int] = (0,),
+        conditions: Sequence[Condition] = ({},),
         weights: Mapping[str, float] | None = None,
         settings: LoopSettings | None = None,
     ) -> None:
-        if not scenarios or not seeds:
-            raise ValueError("the objective needs at least one scenario and one seed")
+        if not scenarios or not seeds or not conditions:
+            raise ValueError("the objective needs at least one scenario, condition and seed")
         self.scenarios, self.plugins, self.space = list(scenarios), dict(plugins), space
         self.base = {role: dict(base.get(role, {})) for role in plugins}
+        self.conditions = list(conditions)
         self.seeds = [int(s) for s in seeds]
         self.weights = parse_weights(weights, source="weights")
         self.settings = settings or LoopSettings(record=False)
 
+    @property
+    def runs_per_point(self) -> int:
+        """Episodes per point and scenario: conditions x seeds."""
+        return len(self.conditions) * len(self.seeds)
+
     def _params(self, points: Array) -> dict[str, list[dict[str, Any]]]:
-        """Per role, B = N S parameter mappings: base values overlaid with each point's."""
+        """Per role, B = N C S parameter mappings: base, condition, then the point's values."""
         per_point = [self.space.values(p) for p in points]
         out = {}
         for role, base in self.base.items():
-            rows = [{**base, **values.get(role, {})} for values in per_point]
+            rows = [
+                {**base, **condition.get(role, {}), **values.get(role, {})}
+                for values in per_point
+                for condition in self.conditions
+            ]
             out[role] = [row for row in rows for _ in self.seeds]
         return out
 
     def episodes(self, scenario: Scenario, points: Array) -> dict[str, Array]:
-        """Metrics of `points` (N, D) on one scenario, each reshaped to (N, S)."""
-        params, seeds = self._params(points), self.seeds * len(points)
+        """Metrics of `points` (N, D) on one scenario, each reshaped to (N, C S)."""
+        params = self._params(points)
+        seeds = self.seeds * (len(points) * len(self.conditions))
         robot, planner, controller = (
             make(role, self.plugins[role], params[role], seed=seeds)
             for role in ("robot", "planner", "controller")
@@ -153,7 +188,8 @@ class Objective:
         )
 
     def evaluate(self, points: Array) -> Evaluation:
-        """Fitness and summary of each point (N, D), averaged over scenarios x seeds."""
+        """Fitness and summary of each point (N, D), averaged over scenarios x conditions x
+        seeds."""
         runs = [self.episodes(sc, points) for sc in self.scenarios]
         fitness = np.mean([self.score(m).mean(axis=1) for m in runs], axis=0)
         summary = {

@@ -32,7 +32,7 @@ from .build import ROLES
 from .episode import LoopSettings
 from .errors import ConfigError, did_you_mean
 from .interfaces import Optimizer, OptimizeResult
-from .objective import Objective, Space, parse_weights
+from .objective import Condition, Objective, Space, conditions, parse_weights
 from .params import ParamSpec, build_params, tunable_specs
 from .registry import get_registry
 from .scenario import Scenario, load_scenario
@@ -117,6 +117,32 @@ def check_base(plugins: Mapping[str, str], base: Mapping[str, Mapping[str, Any]]
         build_params(model, values, source=f"{role} {plugins[role]!r}")
 
 
+def check_vary(
+    plugins: Mapping[str, str],
+    base: Mapping[str, Mapping[str, Any]],
+    space: Space,
+    vary: Mapping[str, Any] | None,
+) -> list[Condition]:
+    """The conditions of `vary` ('role.name' -> non-empty list of values), each checked with
+    the base values like a fixed value; a parameter cannot be both tuned and varied."""
+    tuned = {f"{role}.{name}" for role, name in space.keys}
+    for key, values in (vary or {}).items():
+        role, dot, name = key.partition(".")
+        if not dot or role not in ROLES:
+            raise ConfigError("--vary", key, "expected ROLE.NAME, e.g. robot.payload_mass")
+        if not isinstance(values, (list, tuple)) or not values:
+            expected = f"expected a non-empty list of values, e.g. [0.0, 50.0], got {values!r}"
+            raise ConfigError("--vary", key, expected)
+        if key in tuned:
+            raise ConfigError("--vary", key, "is also tuned: a parameter is tuned or varied")
+        for value in values:
+            try:
+                check_base(plugins, {role: {**base[role], name: value}})
+            except ConfigError as exc:
+                raise ConfigError("--vary", key, str(exc)) from None
+    return conditions(vary)
+
+
 def make_optimizer(
     name: str, space: Space, settings: Mapping[str, Any] | None, seed: int
 ) -> Optimizer:
@@ -156,6 +182,7 @@ def tune(
     params: Mapping[str, Mapping[str, Any]] | None = None,
     names: Sequence[str] | None = None,
     seeds: Sequence[int] = (0,),
+    vary: Mapping[str, Sequence[Any]] | None = None,
     optimizer: str = "pso",
     settings: Mapping[str, Any] | None = None,
     iterations: int | None = None,
@@ -168,8 +195,10 @@ def tune(
 ) -> TuneResult:
     """Tune `names` ('role.param' or 'role'; default: planner and controller) of `plugins`.
 
-    `params` are fixed values per role (e.g. ``{"robot": {"ir_noise_std": 0.02}}``); `settings`
-    configure the optimiser (`iterations`, when given, overrides its budget); `seed` seeds it.
+    `params` are fixed values per role (e.g. ``{"robot": {"ir_noise_std": 0.02}}``); `vary`
+    gives fixed parameters several values ('role.name' -> list), and the fitness is the mean over
+    every combination (e.g. ``{"robot.payload_mass": [0.0, 50.0]}``); `settings` configure the
+    optimiser (`iterations`, when given, overrides its budget); `seed` seeds it.
     Writes the parameter file to `out` when given (also after Ctrl-C).  Raises
     KeyboardInterrupt only when interrupted before the first batch was scored.
     """
@@ -177,11 +206,19 @@ def tune(
     base = {role: dict((params or {}).get(role, {})) for role in ROLES}
     check_base(plugins, base)
     space = search_space(plugins, base, names)
+    varied = check_vary(plugins, base, space, vary)
     settings = {**(settings or {}), **({"iterations": iterations} if iterations else {})}
     opt = make_optimizer(optimizer, space, settings, seed)
     loaded = [sc if isinstance(sc, Scenario) else load_scenario(sc) for sc in scenarios]
     objective = Objective(
-        loaded, plugins, base, space, seeds=seeds, weights=parse_weights(weights), settings=loop
+        loaded,
+        plugins,
+        base,
+        space,
+        seeds=seeds,
+        conditions=varied,
+        weights=parse_weights(weights),
+        settings=loop,
     )
     started = time.perf_counter()
     tracker, reason = _search(opt, objective, progress)
@@ -202,7 +239,7 @@ def tune(
         best=tracker.best,
     )
     result.provenance = _provenance(
-        result, objective, opt, seed=seed, elapsed=elapsed, command=command
+        result, objective, opt, seed=seed, vary=vary, elapsed=elapsed, command=command
     )
     if out is not None:
         write_params(result, out)
@@ -239,6 +276,7 @@ def _provenance(
     opt: Optimizer,
     *,
     seed: int,
+    vary: Mapping[str, Sequence[Any]] | None,
     elapsed: float,
     command: str,
 ) -> dict[str, Any]:
@@ -252,11 +290,12 @@ def _provenance(
         "command": command,
         "scenarios": [sc.name for sc in objective.scenarios],
         "seeds": objective.seeds,
+        "vary": {key: list(values) for key, values in (vary or {}).items()},
         "tuned": [f"{role}.{name}" for role, name in objective.space.keys],
         "robot": {"name": result.plugins["robot"], "params": objective.base["robot"]},
         "objective": {
-            "fitness": "mean over scenarios x seeds of w_mse mse + w_time time + w_distance "
-            "distance + w_collision collisions + w_failure (1 - success)",
+            "fitness": "mean over scenarios x conditions (vary) x seeds of w_mse mse + w_time "
+            "time + w_distance distance + w_collision collisions + w_failure (1 - success)",
             "weights": objective.weights,
             "loop": asdict(objective.settings),
         },
@@ -264,7 +303,7 @@ def _provenance(
         "budget": {
             "iterations": o.iterations,
             "evaluations": o.evaluations,
-            "episodes": o.evaluations * len(objective.seeds) * len(objective.scenarios),
+            "episodes": o.evaluations * objective.runs_per_point * len(objective.scenarios),
             "elapsed_s": round(elapsed, 1),
             "reason": o.reason,
         },

@@ -29,6 +29,12 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--seeds", default="0", metavar="LIST", help="episode seeds, e.g. 0,1,2")
     p.add_argument(
+        "--vary",
+        action="append",
+        metavar="ROLE.NAME=[V,...]",
+        help="tune over several values of a fixed parameter, e.g. robot.payload_mass=[0,50]",
+    )
+    p.add_argument(
         "--tune",
         action="append",
         metavar="ROLE[.NAME],...",
@@ -62,6 +68,12 @@ def _seeds(text: str) -> list[int]:
     if not seeds or min(seeds) < 0:
         raise ConfigError("--seeds", text, "expected one or more seeds >= 0, e.g. 0,1,2")
     return seeds
+
+
+def _vary(items: list[str]) -> dict[str, Any]:
+    """--vary items -> {'role.name': values} (the values are checked by `tune`)."""
+    parsed = parse_overrides(items, option="--vary")
+    return {f"{role}.{name}": v for role, values in parsed.items() for name, v in values.items()}
 
 
 def _split_set(items: list[str]) -> tuple[list[str], dict[str, Any]]:
@@ -106,6 +118,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
             params={role: table["params"] for role, table in roles.items()},
             names=[n for item in args.tune or [] for n in item.split(",") if n.strip()] or None,
             seeds=_seeds(args.seeds),
+            vary=_vary(args.vary or []),
             optimizer=args.optimizer,
             settings=settings,
             iterations=args.iterations,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import textwrap
+import tomllib
 from pathlib import Path
 
 import pandas as pd
@@ -109,6 +110,18 @@ BAD = [
         'params = ["controller.kp_velocity"]\nscenarios = ["nowhere"]\n',
         "schemes.X.tune.scenarios",
         "not one of the study's scenarios",
+    ),
+    (
+        '[schemes.X]\nplanner = "apf"\ncontroller = "pid"\n[schemes.X.tune]\n'
+        'params = ["controller.kp_velcity"]\n',
+        "schemes.X.tune.params",
+        "did you mean 'kp_velocity'",
+    ),
+    (
+        '[schemes.X]\nplanner = "apf"\ncontroller = "pid"\n[schemes.X.tune]\n'
+        'params = ["controller.kp_velocity"]\nvary = { "robot.payload_mass" = [0.0, 500.0] }\n',
+        "schemes.X.tune.vary",
+        "outside the allowed range",
     ),
 ]
 
@@ -310,6 +323,7 @@ controller = "pid"
 params = ["controller.kp_velocity", "controller.kp_azimuth"]
 scenarios = ["a"]
 budget = 8
+vary = { "robot.payload_mass" = [0.0, 50.0] }
 settings = { swarm_size = 4 }
 """
 
@@ -317,8 +331,11 @@ settings = { swarm_size = 4 }
 def test_a_tuning_stage_feeds_its_tuned_parameters_to_the_trials(tmp_path, capsys):
     path = write_study(tmp_path, TUNED)
     assert main(["study", "run", str(path), "--quiet"]) == 0
-    tuned = load_params_file(tmp_path / "results" / "mini" / "tuned" / "TUNED-PID.toml")
+    tuned_path = tmp_path / "results" / "mini" / "tuned" / "TUNED-PID.toml"
+    tuned = load_params_file(tuned_path)
     gains = tuned["controller"]["params"]
+    prov = tomllib.loads(tuned_path.read_text())["provenance"]
+    assert prov["vary"] == {"robot.payload_mass": [0.0, 50.0]}  # tuned for both loads
     table = fapf_core.load_study(path)
     rows = table[table.scheme == "TUNED-PID"]
     assert len(rows) == 8 and (rows.status == "ok").all()

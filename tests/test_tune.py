@@ -170,6 +170,10 @@ def test_ctrl_c_keeps_the_best_so_far_and_writes_the_file(short, tmp_path):
         (["--optimizer", "psoo"], "did you mean 'pso'"),
         (["--set", "planner.zeta=100"], "outside the allowed range"),
         (["--iterations", "0"], "must be >= 1"),
+        (["--vary", "robot.payload_mass=50"], "expected a non-empty list of values"),
+        (["--vary", "robot.payload_mass=[0, 500]"], "outside the allowed range"),
+        (["--vary", "planner.zeta=[1, 2]"], "is also tuned"),
+        (["--vary", "robt.payload_mass=[0]"], "did you mean 'robot'"),
     ],
 )
 def test_bad_arguments_exit_2_and_write_nothing(short, tmp_path, capsys, extra, message):
@@ -177,6 +181,45 @@ def test_bad_arguments_exit_2_and_write_nothing(short, tmp_path, capsys, extra, 
     assert main(["tune", "--scenario", short, "--out", str(out), "--no-progress", *extra]) == 2
     assert message in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_varied_conditions_average_the_runs_of_each_condition(short, tmp_path):
+    """Robust tuning: with --vary, a point's fitness is the mean over every condition, each run
+    exactly as a tuning with that value fixed would run it; the provenance records it."""
+    from fapf_core.objective import Objective
+    from fapf_core.scenario import load_scenario
+    from fapf_core.tune import resolve_plugins, search_space
+
+    plugins = resolve_plugins({"planner": "mapf", "controller": "pid"})
+    base = {"robot": dict(NOISY), "planner": {}, "controller": {}}
+    space = search_space(plugins, base, ["controller.kp_velocity"])
+    points = np.array([[space.start[0]], [space.upper[0]]])
+    payloads = [{"robot": {"payload_mass": m}} for m in (0.0, 50.0)]
+
+    def objective(**kwargs):
+        return Objective([load_scenario(short)], plugins, base, space, seeds=[0, 1], **kwargs)
+
+    both = objective(conditions=payloads).evaluate(points).fitness
+    alone = [objective(conditions=[c]).evaluate(points).fitness for c in payloads]
+    assert both == pytest.approx(np.mean(alone, axis=0), rel=1e-12)
+    assert not np.allclose(*alone)  # the payload matters, so the mean is over distinct runs
+
+    out = tmp_path / "robust.toml"
+    result = tune(
+        [short],
+        {"planner": "mapf", "controller": "pid"},
+        params=base,
+        names=["controller.kp_velocity"],
+        seeds=[0],
+        vary={"robot.payload_mass": [0.0, 50.0]},
+        iterations=1,
+        settings={"swarm_size": 4},
+        out=out,
+    )
+    prov = tomllib.loads(out.read_text())["provenance"]
+    assert prov["vary"] == {"robot.payload_mass": [0.0, 50.0]}
+    assert prov["budget"]["episodes"] == 4 * 2  # 4 points x 2 conditions x 1 seed x 1 scenario
+    assert "payload_mass" not in result.params.get("robot", {})
 
 
 def test_an_output_folder_that_does_not_exist_is_refused(short, tmp_path, capsys):

@@ -85,6 +85,9 @@ class Tune(Model):
     scenarios: list[str] = Field(default_factory=list, description="default: the study's")
     budget: PositiveInt = Field(200, description="episodes per seed and scenario to spend")
     seeds: list[int] = Field(default_factory=lambda: [0], description="noise seeds to tune on")
+    vary: dict[str, list[Any]] = Field(
+        default_factory=dict, description="role.name -> values: tune over every combination"
+    )
     seed: int = 0
     settings: dict[str, Any] = Field(default_factory=dict, description="optimizer Params")
 

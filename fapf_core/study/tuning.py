@@ -23,6 +23,8 @@ if TYPE_CHECKING:
 
 
 TuningMode = Literal["run", "skip", "read"]
+#: `tune`'s option names -> the stage's fields, for errors that name the study file
+STAGE_FIELDS = {"--tune": "params", "--vary": "vary", "--seeds": "seeds"}
 
 
 def tuned_file(study: Study, label: str, out: str | Path | None) -> Path:
@@ -92,18 +94,23 @@ def _run_stage(
     size = stage.settings.get(
         optimizer.size_field, optimizer.Params.model_fields[optimizer.size_field].default
     )
-    result = tune(
-        [by_label[s] for s in scenarios],
-        plugins,
-        params=fixed,
-        names=stage.params,
-        seeds=stage.seeds,
-        optimizer=stage.optimizer,
-        settings=stage.settings,
-        iterations=max(1, stage.budget // int(size)),
-        seed=stage.seed,
-        command=f"fapf study run {study.path} (tuning stage of {label})",
-    )
+    try:
+        result = tune(
+            [by_label[s] for s in scenarios],
+            plugins,
+            params=fixed,
+            names=stage.params,
+            seeds=stage.seeds,
+            vary=stage.vary,
+            optimizer=stage.optimizer,
+            settings=stage.settings,
+            iterations=max(1, stage.budget // int(size)),
+            seed=stage.seed,
+            command=f"fapf study run {study.path} (tuning stage of {label})",
+        )
+    except ConfigError as exc:  # tune names its own options: point at the study file instead
+        field = STAGE_FIELDS.get(exc.source, exc.source)
+        raise ConfigError(str(study.path), f"schemes.{label}.tune.{field}", exc.reason) from None
     path.parent.mkdir(parents=True, exist_ok=True)
     partial = path.with_name(f".tmp-{path.name}")
     write_params(result, partial)
