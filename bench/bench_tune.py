@@ -5,9 +5,12 @@ B = 30 episodes per iteration), every tunable parameter of the `fuzzy` controlle
 `fapf`, default objective weights; target <= 10 s on the 2-core machine.  The plugins' methods
 are wrapped with timers (about 1 us per call, well under 1 % here) to show where the time goes:
 robot sensing and stepping, planner, controller, the rest of the loop (metrics, stall and end
-checks), plugin construction and reset, and the optimiser's ask/tell.
+checks), plugin construction and reset, and the optimiser's ask/tell.  Then the same tuning
+again with its rollouts on a process pool (`fapf tune --executor pool`), which must find the
+same point.
 
     .venv/bin/python bench/bench_tune.py [--iterations 50] [--swarm 30] [--scenario ushape]
+                                         [--workers 2]
 
 Prints Markdown tables.  Fewer iterations give a quicker, rougher figure (per iteration times
 are reported too).
@@ -24,8 +27,11 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
+import numpy as np
+
 import fapf_core.objective as objective_module
 from fapf_core.registry import get_registry
+from fapf_core.study.executor import open_executor
 from fapf_core.tune import tune
 
 TIMES: dict[str, float] = defaultdict(float)
@@ -74,21 +80,36 @@ def main() -> None:
     ap.add_argument("--iterations", type=int, default=50)
     ap.add_argument("--swarm", type=int, default=30)
     ap.add_argument("--scenario", default="ushape")
+    ap.add_argument("--workers", type=int, default=2, help="pool workers (1: skip that run)")
     args = ap.parse_args()
-    planner, controller = "fapf", "fuzzy"
-    start = time.perf_counter()
-    with instrumented(planner, controller, "pso"):
-        result = tune(
-            [args.scenario],
-            {"planner": planner, "controller": controller},
-            names=["controller"],
-            seeds=[0],
-            settings={"swarm_size": args.swarm},
-            iterations=args.iterations,
-            progress=True,
-        )
-    wall = time.perf_counter() - start
+    with instrumented("fapf", "fuzzy", "pso"):
+        result, wall = _tune(args)
     _report(args, result, wall)
+    if args.workers > 1:
+        with open_executor("pool", args.workers, None) as pool:
+            pooled, pool_wall = _tune(args, pool)
+        same = np.array_equal(pooled.optimum.x, result.optimum.x)
+        print("\n| the same tuning | wall time | speed-up | same best point |\n|---|---|---|---|")
+        print(f"| in this process | {wall:.1f} s | 1.00x | |")
+        print(
+            f"| process pool ({args.workers} workers) | {pool_wall:.1f} s | "
+            f"{wall / pool_wall:.2f}x | {'yes' if same else 'NO'} |"
+        )
+
+
+def _tune(args: argparse.Namespace, executor: Any = None) -> tuple[Any, float]:
+    start = time.perf_counter()
+    result = tune(
+        [args.scenario],
+        {"planner": "fapf", "controller": "fuzzy"},
+        names=["controller"],
+        seeds=[0],
+        settings={"swarm_size": args.swarm},
+        iterations=args.iterations,
+        progress=True,
+        executor=executor,
+    )
+    return result, time.perf_counter() - start
 
 
 def _report(args: argparse.Namespace, result: Any, wall: float) -> None:

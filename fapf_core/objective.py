@@ -15,9 +15,10 @@ Conditions (robust tuning): fixed parameters can take several values, e.g. the p
 mean over scenarios x conditions x seeds.
 
 Batching: N points x C conditions x S seeds run as one rollout of B = N C S episodes per
-scenario (item (i C + c) S + s is point i in condition c with seed s).  Episodes are
-bit-identical whatever else is in their batch, so a point's fitness does not depend on the rest
-of the swarm.
+scenario (item (i C + c) S + s is point i in condition c with seed s), or, on an executor with
+W workers, as W rollouts of consecutive points each.  Episodes are bit-identical whatever else
+is in their batch, so a point's fitness depends neither on the rest of the swarm nor on how the
+rollouts were split.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from .episode import LoopSettings, run_episode
 from .errors import ConfigError, did_you_mean
 from .params import ParamSpec
 from .scenario import Scenario
+from .study.executor import Executor
 
 Array = np.ndarray
 #: default weight of each term; `parse_weights` starts from these
@@ -114,6 +116,34 @@ class Space:
 
 
 @dataclass(frozen=True)
+class Rollout:
+    """One batched rollout of the objective: picklable, so any executor can run it."""
+
+    index: int  # position among the rollouts of one evaluation
+    scenario: Scenario
+    plugins: dict[str, str]  # role -> plugin name
+    params: dict[str, list[dict[str, Any]]]  # role -> one mapping per episode
+    seeds: list[int]
+    settings: LoopSettings
+
+
+def run_rollout(task: Rollout) -> tuple[int, dict[str, Array]]:
+    """Run one rollout: (its index, its metric columns, each (B,))."""
+    robot, planner, controller = (
+        make(role, task.plugins[role], task.params[role], seed=task.seeds)
+        for role in ("robot", "planner", "controller")
+    )
+    metrics = run_episode(task.scenario, robot, planner, controller, task.settings).metrics
+    robot.close()
+    return task.index, {k: np.asarray(v) for k, v in metrics.items()}
+
+
+def _joined(parts: Sequence[dict[str, Array]], points: int) -> dict[str, Array]:
+    """The metric columns of consecutive rollouts as one, each reshaped to (points, C S)."""
+    return {k: np.concatenate([m[k] for m in parts]).reshape(points, -1) for k in parts[0]}
+
+
+@dataclass(frozen=True)
 class Evaluation:
     """Fitness (N,) of a batch of points and per-point means of `SUMMARY` metrics, each (N,)."""
 
@@ -136,6 +166,7 @@ class Objective:
         conditions: Sequence[Condition] = ({},),
         weights: Mapping[str, float] | None = None,
         settings: LoopSettings | None = None,
+        executor: Executor | None = None,
     ) -> None:
         if not scenarios or not seeds or not conditions:
             raise ValueError("the objective needs at least one scenario, condition and seed")
@@ -145,6 +176,7 @@ class Objective:
         self.seeds = [int(s) for s in seeds]
         self.weights = parse_weights(weights, source="weights")
         self.settings = settings or LoopSettings(record=False)
+        self.executor = executor
 
     @property
     def runs_per_point(self) -> int:
@@ -164,17 +196,33 @@ class Objective:
             out[role] = [row for row in rows for _ in self.seeds]
         return out
 
-    def episodes(self, scenario: Scenario, points: Array) -> dict[str, Array]:
-        """Metrics of `points` (N, D) on one scenario, each reshaped to (N, C S)."""
-        params = self._params(points)
+    def rollouts(self, points: Array, chunks: int = 1) -> list[Rollout]:
+        """The rollouts that score `points` (N, D): per scenario, the points in `chunks`
+        consecutive groups (one per worker), scenario-major."""
+        params, per = self._params(points), self.runs_per_point
         seeds = self.seeds * (len(points) * len(self.conditions))
-        robot, planner, controller = (
-            make(role, self.plugins[role], params[role], seed=seeds)
-            for role in ("robot", "planner", "controller")
+        groups = [g for g in np.array_split(np.arange(len(points)), chunks) if len(g)]
+        tasks: list[Rollout] = []
+        for scenario in self.scenarios:
+            for group in groups:
+                cut = slice(int(group[0]) * per, (int(group[-1]) + 1) * per)
+                rows = {role: values[cut] for role, values in params.items()}
+                tasks.append(
+                    Rollout(len(tasks), scenario, self.plugins, rows, seeds[cut], self.settings)
+                )
+        return tasks
+
+    def episodes(self, points: Array) -> list[dict[str, Array]]:
+        """Per scenario, the metrics of `points` (N, D), each reshaped to (N, C S); the
+        rollouts run on the executor when there is one (the same numbers either way)."""
+        run, chunks = (
+            (map, 1) if self.executor is None else (self.executor.run, self.executor.workers)
         )
-        metrics = run_episode(scenario, robot, planner, controller, self.settings).metrics
-        robot.close()
-        return {k: np.asarray(v).reshape(len(points), -1) for k, v in metrics.items()}
+        tasks = self.rollouts(points, chunks)
+        done = dict(run(run_rollout, tasks))
+        ordered = [done[i] for i in range(len(tasks))]
+        per = len(tasks) // len(self.scenarios)
+        return [_joined(ordered[i : i + per], len(points)) for i in range(0, len(tasks), per)]
 
     def score(self, m: Mapping[str, Array]) -> Array:
         """Score of each episode, same shape as the metric arrays."""
@@ -190,7 +238,7 @@ class Objective:
     def evaluate(self, points: Array) -> Evaluation:
         """Fitness and summary of each point (N, D), averaged over scenarios x conditions x
         seeds."""
-        runs = [self.episodes(sc, points) for sc in self.scenarios]
+        runs = self.episodes(points)
         fitness = np.mean([self.score(m).mean(axis=1) for m in runs], axis=0)
         summary = {
             k: np.mean([m[k].astype(float).mean(axis=1) for m in runs], axis=0) for k in SUMMARY

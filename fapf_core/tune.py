@@ -36,6 +36,7 @@ from .objective import Condition, Objective, Space, conditions, parse_weights
 from .params import ParamSpec, build_params, tunable_specs
 from .registry import get_registry
 from .scenario import Scenario, load_scenario
+from .study.executor import Executor
 
 Array = np.ndarray
 DEFAULT_PLUGINS = {"robot": "sim", "planner": "mapf", "controller": "pid"}
@@ -192,6 +193,7 @@ def tune(
     progress: bool = False,
     command: str = "",
     loop: LoopSettings | None = None,
+    executor: Executor | None = None,
 ) -> TuneResult:
     """Tune `names` ('role.param' or 'role'; default: planner and controller) of `plugins`.
 
@@ -199,6 +201,8 @@ def tune(
     gives fixed parameters several values ('role.name' -> list), and the fitness is the mean over
     every combination (e.g. ``{"robot.payload_mass": [0.0, 50.0]}``); `settings` configure the
     optimiser (`iterations`, when given, overrides its budget); `seed` seeds it.
+    Rollouts run on `executor` when given (split into one chunk of points per worker; the
+    caller opens and closes it), else in this process.
     Writes the parameter file to `out` when given (also after Ctrl-C).  Raises
     KeyboardInterrupt only when interrupted before the first batch was scored.
     """
@@ -219,6 +223,7 @@ def tune(
         conditions=varied,
         weights=parse_weights(weights),
         settings=loop,
+        executor=executor,
     )
     started = time.perf_counter()
     tracker, reason = _search(opt, objective, progress)
@@ -262,6 +267,8 @@ def _search(opt: Optimizer, objective: Objective, progress: bool) -> tuple[_Trac
             bar.update(1)
             bar.set_postfix(best=f"{tracker.best['fitness']:.5g}", refresh=False)
     except KeyboardInterrupt:
+        if objective.executor is not None:
+            objective.executor.cancel()
         if tracker.x is None:
             raise
         return tracker, "interrupted"

@@ -44,6 +44,13 @@ def register(sub: Any) -> None:
     p.add_argument("--iterations", type=int, help="optimiser iterations (its default otherwise)")
     p.add_argument("--seed", type=int, default=0, help="optimiser seed (default 0)")
     p.add_argument(
+        "--executor",
+        help="run the rollouts on an executor plugin, e.g. pool (default: in this process; "
+        "dask with --scheduler)",
+    )
+    p.add_argument("--workers", type=int, default=0, help="executor workers (0: every core)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask cluster, tcp://...")
+    p.add_argument(
         "--set",
         action="append",
         metavar="KEY=VALUE",
@@ -102,6 +109,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
 def cmd_tune(args: argparse.Namespace) -> int:
     """Tune, write the parameter file (and plots), print before/after."""
     from .cli import _roles
+    from .study.executor import open_executor
     from .tune import tune
 
     if args.iterations is not None and args.iterations < 1:
@@ -111,23 +119,26 @@ def cmd_tune(args: argparse.Namespace) -> int:
     roles = _roles(argparse.Namespace(**{**vars(args), "set": role_sets}))
     if args.plot_memberships and roles["controller"]["name"] != "fuzzy":
         raise ConfigError("--plot-memberships", "", "needs --controller fuzzy")
+    executor = args.executor or ("dask" if args.scheduler else "inprocess")
     try:
-        result = tune(
-            args.scenario,
-            {role: table["name"] for role, table in roles.items()},
-            params={role: table["params"] for role, table in roles.items()},
-            names=[n for item in args.tune or [] for n in item.split(",") if n.strip()] or None,
-            seeds=_seeds(args.seeds),
-            vary=_vary(args.vary or []),
-            optimizer=args.optimizer,
-            settings=settings,
-            iterations=args.iterations,
-            seed=args.seed,
-            weights=args.weights or None,
-            out=args.out,
-            progress=not args.no_progress,
-            command=shlex.join(["fapf", "tune", *_argv(args)]),
-        )
+        with open_executor(executor, args.workers, args.scheduler) as runner:
+            result = tune(
+                args.scenario,
+                {role: table["name"] for role, table in roles.items()},
+                params={role: table["params"] for role, table in roles.items()},
+                names=[n for item in args.tune or [] for n in item.split(",") if n.strip()] or None,
+                seeds=_seeds(args.seeds),
+                vary=_vary(args.vary or []),
+                optimizer=args.optimizer,
+                settings=settings,
+                iterations=args.iterations,
+                seed=args.seed,
+                weights=args.weights or None,
+                out=args.out,
+                progress=not args.no_progress,
+                command=shlex.join(["fapf", "tune", *_argv(args)]),
+                executor=runner,
+            )
     except KeyboardInterrupt:
         print("fapf: interrupted before the first iteration was scored; nothing written")
         return EXIT_INTERRUPTED

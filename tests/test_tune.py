@@ -222,6 +222,39 @@ def test_varied_conditions_average_the_runs_of_each_condition(short, tmp_path):
     assert "payload_mass" not in result.params.get("robot", {})
 
 
+@pytest.mark.parametrize("executor", ["pool", "dask"])
+def test_rollouts_on_an_executor_give_the_same_search(short, tmp_path, executor):
+    """--executor splits each swarm into one rollout per worker (a process pool, a Dask
+    LocalCluster); episodes do not depend on their batch, so the search is the same."""
+    from fapf_core.objective import Objective
+    from fapf_core.scenario import load_scenario
+    from fapf_core.study.executor import open_executor
+    from fapf_core.tune import resolve_plugins, search_space
+
+    plugins = {"planner": "mapf", "controller": "pid"}
+    names = ["controller.kp_velocity", "controller.kp_azimuth"]
+
+    def run(runner=None):
+        return tune(
+            [short],
+            plugins,
+            params={"robot": NOISY},
+            names=names,
+            seeds=[0, 1],
+            iterations=2,
+            settings={"swarm_size": 5},
+            executor=runner,
+        ).optimum
+
+    alone = run()
+    with open_executor(executor, 2, None) as runner:
+        split = run(runner)
+        space = search_space(resolve_plugins(plugins), {}, names)
+        objective = Objective([load_scenario(short)], resolve_plugins(plugins), {}, space)
+        assert len(objective.rollouts(np.zeros((5, 2)), runner.workers)) == 2
+    assert split.history == alone.history and np.array_equal(split.x, alone.x)
+
+
 def test_an_output_folder_that_does_not_exist_is_refused(short, tmp_path, capsys):
     assert main(["tune", "--scenario", short, "--out", str(tmp_path / "no" / "x.toml")]) == 2
     assert "folder does not exist" in capsys.readouterr().err

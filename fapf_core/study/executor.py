@@ -12,7 +12,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, ClassVar
 
-from ..params import Params, param
+from ..params import Params, build_params, param
 
 
 class ExecutorParams(Params):
@@ -58,3 +58,13 @@ class Executor(ABC):
 
     def close(self) -> None:  # noqa: B027 - optional
         """Release workers."""
+
+
+def open_executor(name: str, workers: int, scheduler: str | None) -> Executor:
+    """Executor plugin `name` with `workers` (0: every core) and a cluster address, checked."""
+    from ..registry import get_registry  # the registry imports this module for the base class
+
+    cls = get_registry().get("executor", name)
+    values = {"workers": workers, "scheduler": scheduler}
+    executor: Executor = cls(build_params(cls.Params, values, source=f"executor {name}"))
+    return executor

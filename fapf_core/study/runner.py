@@ -16,9 +16,8 @@ from typing import Any
 
 from tqdm import tqdm
 
-from ..params import build_params
 from ..registry import get_registry
-from .executor import Executor
+from .executor import Executor, open_executor
 from .expand import Study
 from .store import StudyStore
 from .trial import Trial, group_trials
@@ -69,15 +68,11 @@ def make_executor(
 ) -> Executor:
     """The executor the CLI options (or else the study file) ask for."""
     settings = study.spec.executor
-    name = name or ("dask" if scheduler else settings.name)
-    cls = get_registry().get("executor", name)
-    values = {
-        "workers": settings.workers if workers is None else workers,
-        "scheduler": scheduler or settings.scheduler,
-    }
-    params = build_params(cls.Params, values, source=f"executor {name}")
-    executor: Executor = cls(params)
-    return executor
+    return open_executor(
+        name or ("dask" if scheduler else settings.name),
+        settings.workers if workers is None else workers,
+        scheduler or settings.scheduler,
+    )
 
 
 def tasks_for(study: Study, trials: list[Trial]) -> list[BatchTask]:

@@ -12,6 +12,11 @@ class InProcessExecutor(Executor):
     name = "inprocess"
     summary = "Run trials one batch after another in this process"
 
+    @property
+    def workers(self) -> int:
+        """One: this process, whatever `workers` says (callers size their chunks by it)."""
+        return 1
+
     def run(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[Any]:
         for task in tasks:
             yield fn(task)
