@@ -77,11 +77,16 @@ static void on_uart_output(avr_irq_t *irq, uint32_t value, void *param)
 
 static void on_step_pin(avr_irq_t *irq, uint32_t value, void *param)
 {
+    static int high;
     (void)irq, (void)param;
     if (value) {
         step_start = avr->cycle;
+        high = 1;
         return;
     }
+    if (!high)
+        return; /* setup() driving the pin low, not the end of a step */
+    high = 0;
     step_last = avr->cycle - step_start;
     step_max = step_last > step_max ? step_last : step_max;
     step_count++;
