@@ -2,22 +2,23 @@
 
 size_t cobs_encode(const uint8_t *src, size_t len, uint8_t *dst)
 {
-    size_t code_at = 0; /* where the current block's code byte goes */
-    size_t out = 1;
+    const uint8_t *end = src + len;
+    uint8_t *code_at = dst; /* where the current block's code byte goes */
+    uint8_t *out = dst + 1;
     uint8_t code = 1; /* 1 + number of data bytes in the current block */
-    for (size_t i = 0; i < len; i++) {
-        if (src[i] != 0) {
-            dst[out++] = src[i];
-            code++;
+    while (src != end) {
+        uint8_t byte = *src++;
+        if (byte != 0) {
+            *out++ = byte;
+            if (++code != 0xFF)
+                continue;
         }
-        if (src[i] == 0 || code == 0xFF) { /* close the block */
-            dst[code_at] = code;
-            code_at = out++;
-            code = 1;
-        }
+        *code_at = code; /* a zero, or a full block: close it */
+        code_at = out++;
+        code = 1;
     }
-    dst[code_at] = code;
-    return out;
+    *code_at = code;
+    return (size_t)(out - dst);
 }
 
 int cobs_decode(const uint8_t *src, size_t len, uint8_t *dst, size_t cap)

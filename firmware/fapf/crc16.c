@@ -1,16 +1,10 @@
 #include "crc16.h"
 
-#ifdef __AVR__
-#include <avr/pgmspace.h>
-#define TABLE_READ(i) pgm_read_word(&table[i])
-#else
-#define PROGMEM
-#define TABLE_READ(i) table[i]
-#endif
+#include "flash.h"
 
 /* Table-driven, one look-up per byte (512 B of flash on the AVR): the telemetry frame's CRC is
    part of every control step. table[b] is the CRC register after shifting b << 8 through 8 bits. */
-static const uint16_t table[256] PROGMEM = {
+static const uint16_t table[256] FLASH = {
     0x0000, 0x1021, 0x2042, 0x3063, 0x4084, 0x50A5, 0x60C6, 0x70E7,
     0x8108, 0x9129, 0xA14A, 0xB16B, 0xC18C, 0xD1AD, 0xE1CE, 0xF1EF,
     0x1231, 0x0210, 0x3273, 0x2252, 0x52B5, 0x4294, 0x72F7, 0x62D6,
@@ -48,7 +42,7 @@ static const uint16_t table[256] PROGMEM = {
 uint16_t crc16(const uint8_t *data, size_t len)
 {
     uint16_t crc = 0xFFFF;
-    for (size_t i = 0; i < len; i++)
-        crc = (uint16_t)((crc << 8) ^ TABLE_READ((uint8_t)((crc >> 8) ^ data[i])));
+    for (const uint8_t *end = data + len; data != end; data++)
+        crc = (uint16_t)((crc << 8) ^ flash_word(&table[(uint8_t)((crc >> 8) ^ *data)]));
     return crc;
 }

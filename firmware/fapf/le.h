@@ -13,8 +13,10 @@ static inline void le_put16(uint8_t *p, uint16_t v)
 
 static inline void le_put32(uint8_t *p, uint32_t v)
 {
-    for (int i = 0; i < 4; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
+    p[0] = (uint8_t)v; /* shifts by whole bytes: the AVR needs no shift loop */
+    p[1] = (uint8_t)(v >> 8);
+    p[2] = (uint8_t)(v >> 16);
+    p[3] = (uint8_t)(v >> 24);
 }
 
 static inline uint16_t le_get16(const uint8_t *p)
