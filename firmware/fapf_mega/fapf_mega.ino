@@ -14,12 +14,15 @@ const uint8_t EN_RIGHT = 5, EN_LEFT = 6;
 const uint8_t IN1_RIGHT = 24, IN2_RIGHT = 25, IN3_LEFT = 26, IN4_LEFT = 27;
 // High while a control step runs: lets the emulator and a logic analyser time it.
 const uint8_t STEP_PIN = 13;
-// IR sensors on ADC0..ADC4 (A0..A4), sampled by interrupt: each completed conversion stores its
-// result and starts the next channel's, so the control step reads the latest values without
-// waiting (five blocking analogRead calls took about 8,300 cycles). One round of five takes
-// 5 x 13 ADC clocks at 16 MHz / 128: 0.52 ms.
+// IR sensors on ADC0..ADC4 (A0..A4), sampled by interrupt once per control period: each completed
+// conversion stores its result and starts the next channel's, until all five are done (5 x 13 ADC
+// clocks at 16 MHz / 128: 0.52 ms). The round starts ADC_LEAD_MS before each control step, so the
+// step reads samples about 2 ms old without waiting (five blocking analogRead calls took about
+// 8,300 cycles) and without ADC interrupts (free-running, they cost it 2,000 cycles).
+const uint8_t ADC_LEAD_MS = 2;
 static volatile uint16_t adc_raw[IR_COUNT];
 static volatile uint8_t adc_channel;
+static uint8_t adc_round_started;
 
 static board_t board;
 static volatile int32_t count_left, count_right;
@@ -40,18 +43,24 @@ ISR(ADC_vect)
 {
     uint8_t ch = adc_channel;
     adc_raw[ch] = ADC;
-    ch = ch + 1 == IR_COUNT ? 0 : ch + 1;
+    if (++ch == IR_COUNT)
+        return;  // the round is complete
     adc_channel = ch;
     ADMUX = _BV(REFS0) | ch;  // AVcc reference, single-ended ADC0..ADC4 (MUX5 = 0)
     ADCSRA |= _BV(ADSC);
 }
 
-static void start_adc()
+static void setup_adc()
 {
     ADCSRB = 0;
-    ADMUX = _BV(REFS0);
+    ADCSRA = _BV(ADEN) | _BV(ADIE) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0);
+}
+
+static void start_adc_round()
+{
     adc_channel = 0;
-    ADCSRA = _BV(ADEN) | _BV(ADIE) | _BV(ADSC) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0);
+    ADMUX = _BV(REFS0);
+    ADCSRA |= _BV(ADSC);
 }
 
 // floor(raw x 5000 / 1023) without a 32-bit division: x / 1024 underestimates by less than 5.
@@ -103,7 +112,8 @@ void setup()
     attachInterrupt(digitalPinToInterrupt(ENC_LEFT_A), on_left_pulse, RISING);
     attachInterrupt(digitalPinToInterrupt(ENC_RIGHT_A), on_right_pulse, RISING);
     Serial.begin(115200);
-    start_adc();
+    setup_adc();
+    start_adc_round();
     board_init(&board, millis());
     // ticks at whole periods since power-on, whatever setup took
     next_step_ms = (millis() / BOARD_PERIOD_MS + 1) * BOARD_PERIOD_MS;
@@ -116,6 +126,10 @@ void loop()
         board_receive(&board, (uint8_t)Serial.read(), now);
     now = millis();  // a START(ONBOARD) may have spent 0.33 s building the FLC tables
     board_poll(&board, now);
+    if (!adc_round_started && (int32_t)(now - (next_step_ms - ADC_LEAD_MS)) >= 0) {
+        start_adc_round();  // late after a busy pass: the step reads the last round's samples
+        adc_round_started = 1;
+    }
     if ((int32_t)(now - next_step_ms) >= 0) {
         do  // ticks missed while busy are skipped, not caught up in a burst
             next_step_ms += BOARD_PERIOD_MS;
@@ -125,6 +139,7 @@ void loop()
         read_inputs(&in);
         board_control_step(&board, &in, now);
         digitalWrite(STEP_PIN, LOW);
+        adc_round_started = 0;
     }
     drive(EN_RIGHT, IN1_RIGHT, IN2_RIGHT, board.pwm_right);
     drive(EN_LEFT, IN3_LEFT, IN4_LEFT, board.pwm_left);
