@@ -273,9 +273,10 @@ def test_registry_finds_the_optimizers(name: str, cls: type) -> None:
     assert found.summary and found.Params is cls.Params
 
 
-def test_random_blocks_do_not_change_the_trajectory() -> None:
+@pytest.mark.parametrize("mode", ["constriction", "linear"])  # linear: w is in the block too
+def test_random_blocks_do_not_change_the_trajectory(mode: str) -> None:
     def history(block: int) -> list:
-        opt = PSO([-5] * 3, [5] * 3, {"swarm_size": 7, "iterations": 40}, seed=4)
+        opt = PSO([-5] * 3, [5] * 3, {"swarm_size": 7, "iterations": 40, "mode": mode}, seed=4)
         opt._block = block
         return minimize(opt, rastrigin).history
 

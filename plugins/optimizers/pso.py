@@ -30,7 +30,9 @@ Bound handling (`bounds`), so that every point asked is inside the box:
     physical parameters; offered mainly to compare like with like.
 
 All randomness comes from `self.rng`, so a seed fixes the whole trajectory.  An iteration costs
-about fifteen numpy calls on (N, D) arrays; nothing loops over particles in Python.
+about a dozen numpy calls on (N, D) arrays, and nothing loops over particles in Python.  On a
+30 x 30 swarm a call costs more than its arithmetic, so the three terms of the velocity are
+stacked and scaled by (w, c1 r1, c2 r2) in one call.
 """
 
 from __future__ import annotations
@@ -106,7 +108,7 @@ class PSO(PopulationOptimizer):
                 f"neighbours per side, got {p.neighbours}; use topology='gbest' instead",
             )
         c1, c2 = (C_CONSTRICTION,) * 2 if p.mode == "constriction" else (p.c1, p.c2)
-        self._c = np.array([c1, c2]).reshape(1, 2, 1, 1)
+        self._c = np.array([c1, c2]).reshape(2, 1, 1)
         shape = (self.n, self.dim)
         # Bounds as full (N, D) arrays: broadcasting a (D,) row costs as much as the op itself.
         self._lo, self._hi = (np.tile(b, (self.n, 1)) for b in (self.lower, self.upper))
@@ -116,50 +118,68 @@ class PSO(PopulationOptimizer):
         k = p.neighbours
         self._ring = (np.arange(self.n)[:, None] + np.arange(-k, k + 1)) % self.n
         self._rows = np.arange(self.n)
-        # The uniforms r1, r2 come in blocks of ~32k, drawn as float32 (24-bit resolution, ample
-        # for random coefficients, and 40 % cheaper to draw) and scaled by c1, c2 once per block.
-        self._block = max(1, 2**15 // (2 * self.n * self.dim))
-        self._r = np.empty((0, 2, *shape))
-        self._used = 0
-        self._d1, self._d2 = np.empty(shape), np.empty(shape)
+        self._terms = np.zeros((3, *shape))  # v, p_i - x, g_i - x: times (w, c1 r1, c2 r2)
+        self.v: Array = self._terms[0]  # (N, D) velocities
         self.x: Array = np.empty(shape)  # (N, D) positions last asked
-        self.v: Array = np.zeros(shape)  # (N, D) velocities
+        self._g = np.empty(shape)  # the global best, repeated per particle
+        # The coefficients come in blocks of updates, ~32k random numbers each, allocated at the
+        # first draw (so that `_block` may still be changed).
+        self._block = max(1, 2**15 // (2 * self.n * self.dim))
+        self._coefficients = np.empty((0, 3, *shape))
+        self._used = 0
 
-    def inertia(self) -> float:
-        """The inertia weight of the next update (chi in constriction mode)."""
+    def inertia(self, iteration: int | None = None) -> float:
+        """The inertia weight of the update made at `iteration` (default: the current one); chi
+        in constriction mode."""
         p = self.params
         if p.mode == "constriction":
             return CHI
         if p.mode == "constant":
             return p.w_start
-        frac = (self.iterations - 1) / max(p.iterations - 2, 1)
+        t = self.iterations if iteration is None else iteration
+        frac = (t - 1) / max(p.iterations - 2, 1)
         return p.w_start + (p.w_end - p.w_start) * min(frac, 1.0)
 
+    def _draw(self) -> None:
+        """Refill the block: w, c1 r1 and c2 r2 for each of the next `_block` updates.
+
+        r1, r2 are drawn as float32 (24-bit resolution, ample for random coefficients, and 40 %
+        cheaper to draw); the stream does not depend on the block size.
+        """
+        if len(self._coefficients) != self._block:
+            self._coefficients = np.empty((self._block, 3, self.n, self.dim))
+            self._coefficients[:, 0] = self.inertia()
+        block = self._coefficients
+        if self.params.mode == "linear":  # w changes with every update
+            t = self.iterations
+            block[:, 0] = np.reshape([self.inertia(t + i) for i in range(len(block))], (-1, 1, 1))
+        r = self.rng.random((len(block), 2, self.n, self.dim), dtype=np.float32)
+        np.multiply(r, self._c, out=block[:, 1:])
+        self._used = 0
+
     def neighbourhood_best(self) -> Array:
-        """g: the best personal best seen by each particle, (D,) for gbest or (N, D) for ring."""
+        """g: the best personal best seen by each particle, (N, D)."""
         assert self.mem_x is not None and self.mem_f is not None
         if self.params.topology == "gbest":
-            return self.mem_x[self.best_i]
-        ring = self._ring
-        return self.mem_x[ring[self._rows, self.mem_f[ring].argmin(axis=1)]]
+            self._g[...] = self.mem_x[self.best_i]  # a full array: cheaper than broadcasting
+            return self._g
+        ring = self._ring  # take: 2.5x faster than indexing with an array
+        return self.mem_x.take(ring[self._rows, self.mem_f[ring].argmin(axis=1)], axis=0)
 
     def _propose(self) -> Array:
-        x, v, d1, d2, mem_x = self.x, self.v, self._d1, self._d2, self.mem_x
-        if mem_x is None:
+        if self.mem_x is None:
             self.x = self.lower + self.span * self.rng.random((self.n, self.dim))
             return self.x
-        if self._used == len(self._r):
-            u = self.rng.random((self._block, 2, self.n, self.dim), dtype=np.float32)
-            self._r, self._used = np.multiply(u, self._c, dtype=float), 0
-        r = self._r[self._used]  # (2, N, D): c1 r1, c2 r2
+        if self._used == len(self._coefficients):
+            self._draw()
+        coefficients = self._coefficients[self._used]
         self._used += 1
-        np.subtract(mem_x, x, out=d1)
-        d1 *= r[0]
-        np.subtract(self.neighbourhood_best(), x, out=d2)
-        d2 *= r[1]
-        v *= self.inertia()
-        v += d1
-        v += d2
+        terms, v, x = self._terms, self.v, self.x
+        np.subtract(self.mem_x, x, out=terms[1])
+        np.subtract(self.neighbourhood_best(), x, out=terms[2])
+        terms *= coefficients  # w v, c1 r1 (p_i - x), c2 r2 (g_i - x)
+        v += terms[1]
+        v += terms[2]
         np.minimum(v, self._vmax, out=v)
         np.maximum(v, self._vmin, out=v)
         moved = x + v
