@@ -1,6 +1,7 @@
 /* The modified artificial potential field from the IR readings (plugins/planners/apf.py,
    ModifiedAPF with knowledge = "sensors", aggregate = "sum"): conic/quadratic attraction, Ge-Cui
-   repulsion scaled by d_goal^n from every sensed point within d0. */
+   repulsion scaled by d_goal^n from every sensed point within d0. Forces are computed in the robot frame (x ahead, y to the left), where the rays have
+   fixed directions and cos(heading error) is the x component. */
 #ifndef FAPF_APF_H
 #define FAPF_APF_H
 
@@ -13,29 +14,55 @@
 extern "C" {
 #endif
 
-#define APF_IR_MAX 0.8f /* m: a reading at or beyond this saw nothing (IR_MAX_MM) */
-
-/* S1 front, S2, S3 right, S4, S5 left (rad from the heading), as the simulated robot. */
-extern const float apf_ir_cos[IR_COUNT], apf_ir_sin[IR_COUNT];
-
 typedef struct {
     float x, y, theta; /* odometry pose */
     float cos_theta, sin_theta;
-    float ir[IR_COUNT]; /* m */
+    uint16_t ir[IR_COUNT]; /* mm as ir_distance_mm gives them, IR_MAX_MM: nothing seen */
     float goal_x, goal_y;
 } apf_obs_t;
 
+/* Constants of the step that follow from the parameters (apf_configure). */
 typedef struct {
-    float v, theta;     /* reference speed and heading */
-    float fx, fy;       /* the net force */
-    float force;        /* its magnitude */
+    float inv_d0;     /* 1 / d0 */
+    uint16_t d0_mm;   /* readings below this many mm repel: within d0 and the IR range */
+    float half_n_eta; /* n eta / 2 */
+} apf_config_t;
+
+/* The goal relative to the robot. */
+typedef struct {
+    float distance; /* at least 1e-9 m */
+    float x, y;     /* world frame */
+} apf_goal_t;
+
+typedef struct {
+    float x, y;         /* net force, robot frame */
+    float goal_x, goal_y; /* the goal, robot frame */
+    float attraction;   /* its attractive magnitude, zeta min(d_goal, d_star) */
     uint8_t obstacles;  /* sensed points within d0 */
+} apf_force_t;
+
+typedef struct {
+    float v, theta;    /* reference speed and heading */
+    float force;       /* |F| */
+    uint8_t obstacles;
 } apf_out_t;
 
-void apf_plan(const float p[PARAM_COUNT], const apf_obs_t *obs, apf_out_t *out);
+void apf_configure(apf_config_t *c, const float p[PARAM_COUNT]);
 
-/* The same; returns the goal distance (at least 1e-9 m). */
-float apf_plan_goal(const float p[PARAM_COUNT], const apf_obs_t *obs, apf_out_t *out);
+void apf_goal(const apf_obs_t *obs, apf_goal_t *goal);
+
+void apf_force(const float p[PARAM_COUNT], const apf_config_t *c, const apf_obs_t *obs,
+               const apf_goal_t *goal, apf_force_t *f);
+
+/* The heading of the force: atan2 of its world-frame components. */
+float apf_heading(const apf_obs_t *obs, const apf_force_t *f);
+
+/* min(v_max, speed_gain |F|) max(cos(heading error), 0). */
+float apf_speed(const float p[PARAM_COUNT], const apf_force_t *f);
+
+/* The whole reference, as ModifiedAPF.plan. */
+void apf_plan(const float p[PARAM_COUNT], const apf_config_t *c, const apf_obs_t *obs,
+              apf_out_t *out);
 
 #ifdef __cplusplus
 }

@@ -1,22 +1,19 @@
 #include "avoidance.h"
 
-#include <stdint.h>
-
 #define PI_F 3.14159265f
 #define MAX_OUT 5
 
-/* One triangle (l, p, r) of height h, as the constants its clipped area and moment need: clipped
-   at t < h it loses the similar triangle above t, of scale k = 1 - t / h, area w k^2 and centroid
-   p + k d with d = (l + r - 2 p) / 3. Folded here so that a step needs no division. */
+/* One triangle (l, p, r) of height h, as the Q14 constants its clipped area and moment need:
+   clipped at t < h it loses the similar triangle above t, of scale k = 1 - t / h, area w k^2 and
+   centroid p + k d with d = (l + r - 2 p) / 3. */
 typedef struct {
-    float w, wc, wp, wd; /* area, area x centroid, area x apex, area x d */
-    float inv_h;
+    int16_t w, wc, wp, wd; /* area, area x centroid, area x apex, area x d */
 } term_t;
 
-#define TERM(l, p, r, h)                                                                        \
-    {0.5f * ((r) - (l)) * (h), 0.5f * ((r) - (l)) * (h) * ((l) + (p) + (r)) / 3.0f,           \
-     0.5f * ((r) - (l)) * (h) * (p), 0.5f * ((r) - (l)) * (h) * ((l) + (r) - 2.0f * (p)) / 3.0f, \
-     1.0f / (h)}
+#define TERM(l, p, r, h)                                                                         \
+    {Q14(0.5f * ((r) - (l)) * (h)), Q14(0.5f * ((r) - (l)) * (h) * ((l) + (p) + (r)) / 3.0f),     \
+     Q14(0.5f * ((r) - (l)) * (h) * (p)),                                                         \
+     Q14(0.5f * ((r) - (l)) * (h) * ((l) + (r) - 2.0f * (p)) / 3.0f)}
 /* Label k spans its neighbours' centres, the outer ones one gap beyond (avoidance._labels); the
    pair (k, k + 1) overlaps in the half-height triangle between their centres. */
 #define LABEL(l, p, r) TERM(l, p, r, 1.0f)
@@ -51,76 +48,64 @@ static const system_t speed = {
 
 /* Near, Medium, Far (trapezoid, triangle, trapezoid at 0.2, 0.5, 0.8) of a normalised distance:
    at most labels i and i + 1 hold it, with memberships 1 - *frac and *frac. */
-static uint8_t fuzzify(float x, float *frac)
+static uint8_t fuzzify(q16_t x, q16_t *frac)
 {
-    const float inv_gap = 1.0f / 0.3f;
-    if (x <= 0.2f) {
-        *frac = 0.0f;
+    const q16_t near = Q16(0.2f), medium = Q16(0.5f), far = Q16(0.8f);
+    if (x <= near) {
+        *frac = 0;
         return 0;
     }
-    if (x >= 0.8f) {
-        *frac = 1.0f;
+    if (x >= far) {
+        *frac = Q16_ONE;
         return 1;
     }
-    if (x <= 0.5f) {
-        *frac = (x - 0.2f) * inv_gap;
-        return 0;
-    }
-    *frac = (x - 0.5f) * inv_gap;
-    return 1;
+    uint8_t i = x > medium;
+    uint16_t d = (uint16_t)(x - (i ? medium : near));
+    uint32_t f = 3u * (uint32_t)d + q16_mul(d, Q16(1.0f / 3.0f)); /* d / 0.3 = 3 d + d / 3 */
+    *frac = f < Q16_ONE ? (q16_t)f : Q16_ONE;
+    return i;
 }
 
-/* Adds sign x area and moment of the term clipped at level t. */
-static void add_clipped(const term_t *c, float t, int negative, float *area, float *moment)
+/* Adds (area, moment) of the term clipped at level t, subtracted for a pair (of height 1/2). */
+static void add_clipped(const term_t *c, q16_t t, uint8_t pair, int32_t *area, int32_t *moment)
 {
-    float a = c->w, m = c->wc;
-    float k = 1.0f - t * c->inv_h;
-    if (k > 0.0f) { /* minus the similar triangle above t */
-        float k2 = k * k;
-        a -= c->w * k2;
-        m -= k2 * (c->wp + k * c->wd);
-    }
-    if (negative) {
-        a = -a;
-        m = -m;
+    q16_t k = pair ? (t < Q16(0.5f) ? (q16_t)(Q16_ONE - 2u * t) : 0) : (q16_t)(Q16_ONE - t);
+    q16_t k2 = q16_mul(k, k);
+    int16_t a = (int16_t)(c->w - q14_scale(c->w, k2));
+    int16_t m = (int16_t)(c->wc - q14_scale((int16_t)(c->wp + q14_scale(c->wd, k)), k2));
+    if (pair) {
+        a = (int16_t)-a;
+        m = (int16_t)-m;
     }
     *area += a;
     *moment += m;
 }
 
-static float evaluate(const system_t *s, float front, float side)
+static float evaluate(const system_t *s, q16_t front, q16_t side)
 {
-    float ff, fs, level[MAX_OUT];
+    q16_t ff, fs, level[MAX_OUT] = {0}; /* level[o]: of output label o, 0 when no rule fires it */
     uint8_t i = fuzzify(front, &ff), j = fuzzify(side, &fs);
-    const float mf[2] = {1.0f - ff, ff}, ms[2] = {1.0f - fs, fs};
-    uint8_t fired = 0; /* bit o: output label o has a level > 0 */
+    const q16_t mf[2] = {(q16_t)(Q16_ONE - ff), ff}, ms[2] = {(q16_t)(Q16_ONE - fs), fs};
     for (uint8_t a = 0; a < 2; a++)
         for (uint8_t b = 0; b < 2; b++) {
-            float v = mf[a] < ms[b] ? mf[a] : ms[b];
-            if (!(v > 0.0f))
-                continue;
+            q16_t v = q16_min(mf[a], ms[b]);
             uint8_t o = s->rule[i + a][j + b];
-            if (!(fired & (1u << o))) {
-                fired |= (uint8_t)(1u << o);
-                level[o] = v;
-            }
-            else if (v > level[o])
+            if (v > level[o])
                 level[o] = v;
         }
-    float area = 0.0f, moment = 0.0f;
+    int32_t area = 0, moment = 0;
     for (uint8_t k = 0; k < s->count; k++) {
-        if (!(fired & (1u << k)))
+        if (!level[k])
             continue;
         add_clipped(&s->label[k], level[k], 0, &area, &moment);
-        if (fired & (2u << k)) {
-            float t = level[k] < level[k + 1] ? level[k] : level[k + 1];
-            add_clipped(&s->pair[k], t, 1, &area, &moment);
-        }
+        if (k + 1 < s->count && level[k + 1])
+            add_clipped(&s->pair[k], q16_min(level[k], level[k + 1]), 1, &area, &moment);
     }
-    float out = area > 0.0f ? moment / area : 0.0f; /* 0: the plugins' default (never needed) */
+    /* a rule fires at 1/2 or more, so area > 0; 0 would be the plugins' default */
+    float out = area > 0 ? (float)moment / (float)area : 0.0f;
     return out < s->lo ? s->lo : (out > s->hi ? s->hi : out);
 }
 
-float avoid_risk(float front, float nearer) { return evaluate(&risk, front, nearer); }
-float avoid_turn(float front, float followed) { return evaluate(&turn, front, followed); }
-float avoid_speed(float front, float followed) { return evaluate(&speed, front, followed); }
+float avoid_risk(q16_t front, q16_t nearer) { return evaluate(&risk, front, nearer); }
+float avoid_turn(q16_t front, q16_t followed) { return evaluate(&turn, front, followed); }
+float avoid_speed(q16_t front, q16_t followed) { return evaluate(&speed, front, followed); }

@@ -14,8 +14,10 @@ static void send(board_t *b, uint8_t type, const uint8_t *payload, uint8_t len)
         return;
     }
     b->tx_seq++;
-    for (size_t i = 0; i < n; i++)
-        b->tx[(b->tx_head + b->tx_len + i) % BOARD_TX_SIZE] = wire[i];
+    size_t at = (b->tx_head + b->tx_len) % BOARD_TX_SIZE, room = BOARD_TX_SIZE - at;
+    size_t first = n < room ? n : room; /* up to the end of the ring, the rest from its start */
+    memcpy(b->tx + at, wire, first);
+    memcpy(b->tx, wire + first, n - first);
     b->tx_len = (uint16_t)(b->tx_len + n);
 }
 
@@ -105,13 +107,14 @@ static void derive(board_t *b)
     const float two_pi = 6.2831853f;
     b->metres_per_count = two_pi * b->params[PARAM_WHEEL_RADIUS_M] / b->params[PARAM_COUNTS_PER_REV];
     b->inv_track = 1.0f / (2.0f * b->params[PARAM_HALF_TRACK_M]);
+    nav_configure(&b->nav, b->params, 0.001f * BOARD_PERIOD_MS);
 }
 
 static void on_set_param(board_t *b, const frame_t *f)
 {
     uint8_t index = f->payload[0];
     if (params_set(b->params, index, le_getf(f->payload + 1)) == 0) {
-        b->derive_stale = 1;
+        derive(b);
         b->flc_stale |= index >= PARAM_VELOCITY_E_C3 && index <= PARAM_STEEPNESS;
         ack(b, f);
     }
@@ -242,10 +245,6 @@ static void send_telemetry(board_t *b)
 
 void board_control_step(board_t *b, const board_inputs_t *in, uint32_t now_ms)
 {
-    if (b->derive_stale) {
-        derive(b);
-        b->derive_stale = 0;
-    }
     float metres_per_count = b->metres_per_count;
     int32_t d_right = in->enc_right - b->enc_right, d_left = in->enc_left - b->enc_left;
     board_poll(b, now_ms);
@@ -256,8 +255,7 @@ void board_control_step(board_t *b, const board_inputs_t *in, uint32_t now_ms)
         b->ir_mm[i] = ir_distance_mm(in->ir_mv[i]);
     if (b->mode == MODE_ONBOARD) {
         float duty[2], moved = 0.5f * metres_per_count * (float)(d_right + d_left);
-        nav_step(&b->nav, b->params, &b->pose, b->ir_mm, b->goal_x, b->goal_y, moved,
-                 0.001f * BOARD_PERIOD_MS, duty);
+        nav_step(&b->nav, b->params, &b->pose, b->ir_mm, b->goal_x, b->goal_y, moved, duty);
         b->pwm_right = to_pwm(b, duty[0]);
         b->pwm_left = to_pwm(b, duty[1]);
     }

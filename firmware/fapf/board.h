@@ -37,7 +37,6 @@ typedef struct {
     float goal_x, goal_y;
     pose_t pose;
     float metres_per_count, inv_track; /* from the robot parameters */
-    uint8_t derive_stale;              /* a parameter changed since they were computed */
     int32_t enc_right, enc_left; /* counts at the last control step */
     uint16_t ir_mm[IR_COUNT];
     nav_t nav;         /* FAPF-FC in MODE_ONBOARD */

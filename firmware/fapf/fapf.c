@@ -6,10 +6,18 @@
 #include "odometry.h"
 
 #define PI_F 3.14159265f
-#define TIE 0.05f /* m or rad: readings closer than this count as equal when choosing a side */
+#define TIE_MM 50         /* readings closer than this count as equal when choosing a side */
+#define TAN_TIE 0.0500417f /* tan(0.05): headings closer than 0.05 rad count as equal */
+#define HALF_SQRT2 0.70710678f
 
-static float minf(float a, float b) { return a < b ? a : b; }
-static float sign(float v) { return v > 0.0f ? 1.0f : (v < 0.0f ? -1.0f : 0.0f); }
+void fapf_configure(fapf_t *s, const float p[PARAM_COUNT], float dt)
+{
+    float range = p[PARAM_AVOID_RANGE];
+    apf_configure(&s->apf, p);
+    s->range_scale = (uint32_t)(4096.0f * (float)Q16_ONE / (1000.0f * range) + 0.5f);
+    s->range_mm = (uint16_t)ceilf(1000.0f * range); /* mm < range_mm exactly when mm / 1000 < range */
+    s->turn_step = p[PARAM_TURN_RATE] * dt;
+}
 
 void fapf_reset(fapf_t *s)
 {
@@ -18,68 +26,99 @@ void fapf_reset(fapf_t *s)
     s->hold = 0.0f;
 }
 
-/* The more open side; on a tie the side the APF points to; on a tie again, left. */
-static int8_t open_side(float left, float right, float towards_apf)
+/* A distance over avoid_range, at most 1. */
+static q16_t normalised(const fapf_t *s, uint16_t mm)
 {
-    if (fabsf(left - right) > TIE)
-        return (int8_t)sign(left - right);
-    return fabsf(towards_apf) > TIE ? (int8_t)sign(towards_apf) : 1;
+    uint32_t q = ((uint32_t)mm * s->range_scale) >> 12;
+    return q < Q16_ONE ? (q16_t)q : Q16_ONE;
+}
+
+static uint16_t min_mm(uint16_t a, uint16_t b) { return a < b ? a : b; }
+
+/* The more open side, 0 on a tie. */
+static int8_t open_side(uint16_t left, uint16_t right)
+{
+    return left > right + TIE_MM ? 1 : (right > left + TIE_MM ? -1 : 0);
+}
+
+/* On a tie the side the APF points to; on a tie again, left. */
+static int8_t apf_side(const apf_force_t *f)
+{
+    if (f->x > 0.0f && fabsf(f->y) <= TAN_TIE * f->x)
+        return 1; /* the APF points ahead */
+    return f->y < 0.0f ? -1 : 1;
+}
+
+/* |F| < stuck_ratio |F_att|, or F pointing away from the goal, near a sensed obstacle. */
+static int stuck(const float p[PARAM_COUNT], const apf_force_t *f)
+{
+    float limit = p[PARAM_STUCK_RATIO] * f->attraction;
+    int weak = f->x * f->x + f->y * f->y < limit * limit;
+    int pushed_back = f->x * f->goal_x + f->y * f->goal_y < 0.0f; /* cos(theta_F - theta_goal) < 0 */
+    return (weak || pushed_back) && f->obstacles > 0;
 }
 
 /* The APF heading is within 90 degrees of the robot's and no ray within 45 degrees of it sees an
-   obstacle within avoid_range. */
-static int clear(const float p[PARAM_COUNT], const apf_obs_t *obs, float towards_apf)
+   obstacle within avoid_range: for a ray u, F.u >= 0 and 2 (F.u)^2 >= |F|^2. */
+static int clear(const fapf_t *s, const apf_obs_t *obs, const apf_force_t *f)
 {
-    static const float ray[IR_COUNT] = {0.0f, -PI_F / 4, -PI_F / 2, PI_F / 4, PI_F / 2};
-    if (fabsf(towards_apf) > PI_F / 2)
+    if (f->x < 0.0f)
         return 0;
-    for (int i = 0; i < IR_COUNT; i++)
-        if (obs->ir[i] < p[PARAM_AVOID_RANGE] && fabsf(wrap_angle(ray[i] - towards_apf)) <= PI_F / 4 + 1e-6f)
+    float along[IR_COUNT] = {f->x, HALF_SQRT2 * (f->x - f->y), -f->y, HALF_SQRT2 * (f->x + f->y), f->y};
+    float squared = (1.0f - 2e-6f) * (f->x * f->x + f->y * f->y); /* 45 degrees + 1e-6 rad */
+    for (uint8_t i = 0; i < IR_COUNT; i++)
+        if (obs->ir[i] < s->range_mm && along[i] >= 0.0f && 2.0f * along[i] * along[i] >= squared)
             return 0;
     return 1;
 }
 
-void fapf_plan(fapf_t *s, const float p[PARAM_COUNT], const apf_obs_t *obs, float dt,
-               fapf_out_t *out)
+/* The APF force, computed at its first use in a step. */
+static const apf_force_t *force(fapf_t *s, const float p[PARAM_COUNT], const apf_obs_t *obs,
+                                const apf_goal_t *goal, apf_force_t *f, uint8_t *done)
 {
-    apf_out_t apf;
-    float d_goal = apf_plan_goal(p, obs, &apf);
-    const float *ir = obs->ir;
-    float scale = 1.0f / p[PARAM_AVOID_RANGE];
-    float front = minf(ir[0] * scale, 1.0f);
-    float right = minf(ir[1], ir[2]), left = minf(ir[3], ir[4]);
-    float gx = obs->goal_x - obs->x, gy = obs->goal_y - obs->y;
-    float risk = avoid_risk(front, minf(minf(left, right) * scale, 1.0f));
-    float pull = p[PARAM_ZETA] * minf(d_goal, p[PARAM_D_STAR]);
-    int pushed_back = apf.fx * gx + apf.fy * gy < 0.0f; /* cos(theta_F - theta_goal) < 0 */
-    int weak = apf.force < p[PARAM_STUCK_RATIO] * pull;
-    int stuck = (weak || pushed_back) && apf.obstacles > 0;
-    float towards_apf = wrap_angle(apf.theta - obs->theta);
-    if (s->side == 0 && (risk >= p[PARAM_TRIGGER_RISK] || stuck)) {
-        s->side = open_side(left, right, towards_apf);
-        s->start_distance = d_goal;
+    if (!*done)
+        apf_force(p, &s->apf, obs, goal, f);
+    *done = 1;
+    return f;
+}
+
+void fapf_plan(fapf_t *s, const float p[PARAM_COUNT], const apf_obs_t *obs, fapf_out_t *out)
+{
+    apf_goal_t goal;
+    apf_force_t f;
+    uint8_t done = 0;
+    apf_goal(obs, &goal);
+    const uint16_t *ir = obs->ir;
+    uint16_t right = min_mm(ir[1], ir[2]), left = min_mm(ir[3], ir[4]);
+    q16_t front = normalised(s, ir[0]);
+    float risk = avoid_risk(front, normalised(s, min_mm(left, right)));
+    if (s->side == 0 &&
+        (risk >= p[PARAM_TRIGGER_RISK] || stuck(p, force(s, p, obs, &goal, &f, &done)))) {
+        int8_t side = open_side(left, right);
+        s->side = side ? side : apf_side(force(s, p, obs, &goal, &f, &done));
+        s->start_distance = goal.distance;
         s->hold = obs->theta;
     }
-    if (s->side != 0 && d_goal < s->start_distance - p[PARAM_LEAVE_MARGIN] &&
-        risk < p[PARAM_RELEASE_RISK] && clear(p, obs, towards_apf))
+    if (s->side != 0 && goal.distance < s->start_distance - p[PARAM_LEAVE_MARGIN] &&
+        risk < p[PARAM_RELEASE_RISK] && clear(s, obs, force(s, p, obs, &goal, &f, &done)))
         s->side = 0;
     /* the held heading moves at the fuzzy turn rate, at most 90 degrees ahead of the robot */
     float turn = 0.0f, speed = 0.0f;
     if (s->side != 0) {
-        float followed = minf((s->side > 0 ? right : left) * scale, 1.0f);
+        q16_t followed = normalised(s, s->side > 0 ? right : left);
         turn = avoid_turn(front, followed);
         speed = avoid_speed(front, followed);
     }
-    float lead = wrap_angle(s->hold + (float)s->side * turn * p[PARAM_TURN_RATE] * dt - obs->theta);
+    float lead = wrap_angle(s->hold + (float)s->side * turn * s->turn_step - obs->theta);
     lead = lead > PI_F / 2 ? PI_F / 2 : (lead < -PI_F / 2 ? -PI_F / 2 : lead);
     s->hold = wrap_angle(obs->theta + lead);
     if (s->side != 0) {
-        float c = cosf(lead);
         out->theta = s->hold;
+        float c = cosf(lead);
         out->v = speed * p[PARAM_V_MAX] * (c > 0.0f ? c : 0.0f);
-    } else {
-        out->theta = apf.theta;
-        out->v = apf.v;
+    } else { /* in APF mode since the start of the step, or just left avoidance: f is set */
+        out->theta = apf_heading(obs, &f);
+        out->v = apf_speed(p, &f);
     }
     out->risk = risk;
 }

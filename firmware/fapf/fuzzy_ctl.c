@@ -4,6 +4,9 @@
 
 static float clip(float v, float limit) { return v > limit ? limit : (v < -limit ? -limit : v); }
 
+/* sat(x) in Q15, for x already scaled by FLC_Q15 */
+static int16_t saturate(float x) { return (int16_t)clip(x, FLC_Q15); }
+
 /* The shape parameters of one variable: c3, r2, r1 follow each other in params.def. */
 static flc_shape_t shape(const float p[PARAM_COUNT], int c3_index)
 {
@@ -20,10 +23,18 @@ void fuzzy_ctl_build(fuzzy_ctl_t *c, const float p[PARAM_COUNT])
               shape(p, PARAM_AZIMUTH_U_C3), steep);
 }
 
+void fuzzy_ctl_configure(fuzzy_ctl_t *c, const float p[PARAM_COUNT], float dt)
+{
+    c->gain[0][0] = FLC_Q15 * p[PARAM_VELOCITY_K_E];
+    c->gain[0][1] = FLC_Q15 * p[PARAM_VELOCITY_K_DE] / dt;
+    c->gain[1][0] = FLC_Q15 * p[PARAM_AZIMUTH_K_E];
+    c->gain[1][1] = FLC_Q15 * p[PARAM_AZIMUTH_K_DE] / dt;
+}
+
 void fuzzy_ctl_reset(fuzzy_ctl_t *c) { c->started = 0; }
 
 void fuzzy_ctl_step(fuzzy_ctl_t *c, const float p[PARAM_COUNT], float v_ref, float theta_ref,
-                    float v, float theta, float dt, float torque[2])
+                    float v, float theta, float torque[2])
 {
     float error[2] = {v_ref - v, wrap_angle(theta_ref - theta)};
     float change[2] = {0.0f, 0.0f};
@@ -34,13 +45,10 @@ void fuzzy_ctl_step(fuzzy_ctl_t *c, const float p[PARAM_COUNT], float v_ref, flo
     c->previous[0] = error[0];
     c->previous[1] = error[1];
     c->started = 1;
-    float inv_dt = 1.0f / dt;
-    float u_v = p[PARAM_VELOCITY_K_U] *
-                flc_eval(&c->velocity, clip(p[PARAM_VELOCITY_K_E] * error[0], 1.0f),
-                         clip(p[PARAM_VELOCITY_K_DE] * inv_dt * change[0], 1.0f));
-    float u_t = p[PARAM_AZIMUTH_K_U] *
-                flc_eval(&c->azimuth, clip(p[PARAM_AZIMUTH_K_E] * error[1], 1.0f),
-                         clip(p[PARAM_AZIMUTH_K_DE] * inv_dt * change[1], 1.0f));
+    float u_v = p[PARAM_VELOCITY_K_U] * flc_eval(&c->velocity, saturate(c->gain[0][0] * error[0]),
+                                                 saturate(c->gain[0][1] * change[0]));
+    float u_t = p[PARAM_AZIMUTH_K_U] * flc_eval(&c->azimuth, saturate(c->gain[1][0] * error[1]),
+                                                saturate(c->gain[1][1] * change[1]));
     /* the turning part gets only the torque the forward (braking) part leaves free */
     float limit = p[PARAM_TAU_MAX];
     float forward = clip(u_v, limit);

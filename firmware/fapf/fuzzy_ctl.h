@@ -18,6 +18,7 @@ extern "C" {
 
 typedef struct {
     flc_t velocity, azimuth;
+    float gain[2][2];  /* per FLC: its Q15 input per unit of error and of change of error per step */
     float previous[2]; /* last velocity and heading errors */
     uint8_t started;   /* previous is valid */
 } fuzzy_ctl_t;
@@ -25,12 +26,15 @@ typedef struct {
 /* Builds both FLCs' tables from the shape parameters and the steepness (0.33 s on the AVR). */
 void fuzzy_ctl_build(fuzzy_ctl_t *c, const float p[PARAM_COUNT]);
 
+/* Derives the gains from the parameters, for control periods of dt seconds. */
+void fuzzy_ctl_configure(fuzzy_ctl_t *c, const float p[PARAM_COUNT], float dt);
+
 /* Forgets the last errors: the next step has no change of error. */
 void fuzzy_ctl_reset(fuzzy_ctl_t *c);
 
-/* Wheel torques (N m), right then left, for one control period of dt seconds. */
+/* Wheel torques (N m), right then left, for one control period. */
 void fuzzy_ctl_step(fuzzy_ctl_t *c, const float p[PARAM_COUNT], float v_ref, float theta_ref,
-                    float v, float theta, float dt, float torque[2]);
+                    float v, float theta, float torque[2]);
 
 #ifdef __cplusplus
 }

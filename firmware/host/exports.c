@@ -36,6 +36,7 @@ void host_board_outputs(const board_t *b, int16_t out[4])
 }
 
 size_t host_flc_size(void) { return sizeof(flc_t); }
+size_t host_apf_config_size(void) { return sizeof(apf_config_t); }
 size_t host_fapf_size(void) { return sizeof(fapf_t); }
 size_t host_fuzzy_ctl_size(void) { return sizeof(fuzzy_ctl_t); }
 

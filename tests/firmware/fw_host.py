@@ -23,7 +23,7 @@ class ApfObs(C.Structure):
         ("theta", C.c_float),
         ("cos_theta", C.c_float),
         ("sin_theta", C.c_float),
-        ("ir", C.c_float * 5),
+        ("ir", C.c_uint16 * 5),  # mm
         ("goal_x", C.c_float),
         ("goal_y", C.c_float),
     ]
@@ -33,8 +33,6 @@ class ApfOut(C.Structure):
     _fields_ = [
         ("v", C.c_float),
         ("theta", C.c_float),
-        ("fx", C.c_float),
-        ("fy", C.c_float),
         ("force", C.c_float),
         ("obstacles", C.c_uint8),
     ]
@@ -77,26 +75,24 @@ class HostLib:
         lib.board_tx_take.restype = C.c_size_t
         lib.board_tx_take.argtypes = [C.c_void_p, C.c_void_p, C.c_size_t]
         # FAPF-FC
-        for name in ("host_flc_size", "host_fapf_size", "host_fuzzy_ctl_size"):
+        for name in ("host_flc_size", "host_apf_config_size", "host_fapf_size"):
             getattr(lib, name).restype = C.c_size_t
+        lib.host_fuzzy_ctl_size.restype = C.c_size_t
         lib.flc_build.argtypes = [C.c_void_p, FlcShape, FlcShape, FlcShape, C.c_float]
         lib.flc_eval.restype = C.c_float
-        lib.flc_eval.argtypes = [C.c_void_p, C.c_float, C.c_float]
+        lib.flc_eval.argtypes = [C.c_void_p, C.c_int16, C.c_int16]  # Q15
         for name in ("avoid_risk", "avoid_turn", "avoid_speed"):
             getattr(lib, name).restype = C.c_float
-            getattr(lib, name).argtypes = [C.c_float, C.c_float]
+            getattr(lib, name).argtypes = [C.c_uint16, C.c_uint16]  # Q16
         lib.params_set.argtypes = [C.c_void_p, C.c_uint8, C.c_float]
-        lib.apf_plan.argtypes = [C.c_void_p, C.POINTER(ApfObs), C.POINTER(ApfOut)]
-        lib.fapf_plan.argtypes = [
-            C.c_void_p,
-            C.c_void_p,
-            C.POINTER(ApfObs),
-            C.c_float,
-            C.POINTER(FapfOut),
-        ]
+        lib.apf_configure.argtypes = [C.c_void_p, C.c_void_p]
+        lib.apf_plan.argtypes = [C.c_void_p, C.c_void_p, C.POINTER(ApfObs), C.POINTER(ApfOut)]
+        lib.fapf_configure.argtypes = [C.c_void_p, C.c_void_p, C.c_float]
+        lib.fapf_plan.argtypes = [C.c_void_p, C.c_void_p, C.POINTER(ApfObs), C.POINTER(FapfOut)]
         lib.fuzzy_ctl_build.argtypes = [C.c_void_p, C.c_void_p]
+        lib.fuzzy_ctl_configure.argtypes = [C.c_void_p, C.c_void_p, C.c_float]
         lib.fuzzy_ctl_reset.argtypes = [C.c_void_p]
-        lib.fuzzy_ctl_step.argtypes = [C.c_void_p, C.c_void_p, *[C.c_float] * 5, C.c_void_p]
+        lib.fuzzy_ctl_step.argtypes = [C.c_void_p, C.c_void_p, *[C.c_float] * 4, C.c_void_p]
 
     def crc16(self, data: bytes) -> int:
         return self.lib.crc16(data, len(data))
@@ -116,15 +112,18 @@ class HostLib:
         n = self.lib.frame_encode(version, type_, seq, payload, len(payload), out)
         return out.raw[:n]
 
+    def param_names(self) -> list[str]:
+        """The names of the board's parameter table, in index order."""
+        names: list[str] = []
+        while (name := self.lib.params_name(len(names))) is not None:
+            names.append(name.decode())
+        return names
+
     def params(self, **values: float) -> C.Array:
         """The board's parameter table: defaults, then `values` by name through params_set."""
         table = (C.c_float * 64)()
         self.lib.params_defaults(table)
-        index = {}
-        i = 0
-        while (name := self.lib.params_name(i)) is not None:
-            index[name.decode()] = i
-            i += 1
+        index = {name: i for i, name in enumerate(self.param_names())}
         for name, value in values.items():
             if self.lib.params_set(table, index[name], value) != 0:
                 raise ValueError(f"params_set refused {name} = {value}")
@@ -189,4 +188,5 @@ class Board:
         """pwm right, pwm left, mode, flags."""
         out = (C.c_int16 * 4)()
         self.lib.host_board_outputs(self.state, out)
-        return tuple(out)  # type: ignore[return-value]
+        right, left, mode, flags = out
+        return right, left, mode, flags
