@@ -2,8 +2,11 @@
 
 (a) Overhead per iteration: 30 particles x 30 dimensions on the sphere, each run a fresh
     optimiser for `--iterations` iterations (so the swarm never collapses into subnormal numbers,
-    which slow every float operation).  The objective's own time is measured around each call
-    and subtracted, so the figure is the optimiser's bookkeeping alone.  Median over `--repeats`.
+    which slow every float operation).  A run is timed from its first evaluation to its result:
+    construction is a one-off, not overhead per iteration (pyswarms' constructor sets up logging,
+    ~2 ms, which would add 6 µs to each of 300 iterations).  The objective's own time is measured
+    around each call and subtracted, so the figure is the optimiser's bookkeeping alone.  Median
+    over `--repeats`.
 (b) Median best fitness over `--seeds` seeds with the same budget (particles x iterations) on
     sphere, Rosenbrock and Rastrigin in 10-D.  pyswarms gets the same coefficients as our default
     (Clerc's constriction: w = 0.729, c1 = c2 = 1.49445) and runs once with its default bound
@@ -90,24 +93,24 @@ CONTENDERS = {
 
 
 class Timed:
-    """Wraps an objective and adds up the time spent inside it."""
+    """Wraps an objective: notes when it was first called and adds up the time spent inside."""
 
     def __init__(self, fun: Objective) -> None:
-        self.fun, self.seconds = fun, 0.0
+        self.fun, self.seconds, self.first = fun, 0.0, 0.0
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         t = time.perf_counter()
+        self.first = self.first or t
         y = self.fun(x)
         self.seconds += time.perf_counter() - t
         return y
 
 
 def overhead_us(run: Callable[..., float], iters: int, seed: int) -> float:
-    """One run's (wall time - objective time) / iterations, in microseconds."""
+    """One run's (time from the first evaluation - objective time) / iterations, in µs."""
     objective = Timed(sphere)
-    t = time.perf_counter()
     run(objective, 30, -5.12, 5.12, 30, iters, seed)
-    return (time.perf_counter() - t - objective.seconds) / iters * 1e6
+    return (time.perf_counter() - objective.first - objective.seconds) / iters * 1e6
 
 
 def calibration_us() -> float:
