@@ -25,6 +25,7 @@ void apf_configure(apf_config_t *c, const float p[PARAM_COUNT])
     c->inv_d0 = 1.0f / p[PARAM_D0];
     c->d0_mm = d0_mm < IR_MAX_MM ? (uint16_t)d0_mm : IR_MAX_MM;
     c->half_n_eta = 0.5f * p[PARAM_N] * p[PARAM_ETA];
+    c->brake = 2.0f * p[PARAM_BRAKE_FRACTION] * p[PARAM_ACCEL_MAX];
 }
 
 void apf_goal(const apf_obs_t *obs, apf_goal_t *goal)
@@ -92,6 +93,18 @@ float apf_speed(const float p[PARAM_COUNT], const apf_force_t *f)
     return v_max * f->x / sqrtf(squared);
 }
 
+float apf_brake(const float p[PARAM_COUNT], const apf_config_t *c, const apf_obs_t *obs, float v)
+{
+    if (c->brake == 0.0f || v == 0.0f)
+        return v;
+    const uint16_t *ir = obs->ir; /* S1, and S2 and S4 at 45 degrees */
+    uint16_t ahead = ir[0] < ir[1] ? ir[0] : ir[1];
+    ahead = ahead < ir[3] ? ahead : ir[3];
+    float room = 0.001f * (float)ahead - p[PARAM_STOP_DISTANCE];
+    float limit = c->brake * (room > 0.0f ? room : 0.0f); /* squared */
+    return v * v <= limit ? v : sqrtf(limit);
+}
+
 void apf_plan(const float p[PARAM_COUNT], const apf_config_t *c, const apf_obs_t *obs,
               apf_out_t *out)
 {
@@ -99,7 +112,7 @@ void apf_plan(const float p[PARAM_COUNT], const apf_config_t *c, const apf_obs_t
     apf_force_t f;
     apf_goal(obs, &goal);
     apf_force(p, c, obs, &goal, &f);
-    out->v = apf_speed(p, &f);
+    out->v = apf_brake(p, c, obs, apf_speed(p, &f));
     out->theta = apf_heading(obs, &f);
     out->force = sqrtf(f.x * f.x + f.y * f.y);
     out->obstacles = f.obstacles;

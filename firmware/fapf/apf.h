@@ -1,6 +1,7 @@
 /* The modified artificial potential field from the IR readings (plugins/planners/apf.py,
    ModifiedAPF with knowledge = "sensors", aggregate = "sum"): conic/quadratic attraction, Ge-Cui
-   repulsion scaled by d_goal^n from every sensed point within d0. Forces are computed in the robot frame (x ahead, y to the left), where the rays have
+   repulsion scaled by d_goal^n from every sensed point within d0, and the braking-aware speed
+   limit. Forces are computed in the robot frame (x ahead, y to the left), where the rays have
    fixed directions and cos(heading error) is the x component. */
 #ifndef FAPF_APF_H
 #define FAPF_APF_H
@@ -26,6 +27,7 @@ typedef struct {
     float inv_d0;     /* 1 / d0 */
     uint16_t d0_mm;   /* readings below this many mm repel: within d0 and the IR range */
     float half_n_eta; /* n eta / 2 */
+    float brake;      /* 2 brake_fraction accel_max: the squared speed per metre of room; 0: none */
 } apf_config_t;
 
 /* The goal relative to the robot. */
@@ -57,8 +59,12 @@ void apf_force(const float p[PARAM_COUNT], const apf_config_t *c, const apf_obs_
 /* The heading of the force: atan2 of its world-frame components. */
 float apf_heading(const apf_obs_t *obs, const apf_force_t *f);
 
-/* min(v_max, speed_gain |F|) max(cos(heading error), 0). */
+/* min(v_max, speed_gain |F|) max(cos(heading error), 0), braking limit not applied. */
 float apf_speed(const float p[PARAM_COUNT], const apf_force_t *f);
+
+/* min(v, sqrt(brake (ahead - stop_distance))), ahead the nearest reading within 45 degrees of the
+   heading. */
+float apf_brake(const float p[PARAM_COUNT], const apf_config_t *c, const apf_obs_t *obs, float v);
 
 /* The whole reference, as ModifiedAPF.plan. */
 void apf_plan(const float p[PARAM_COUNT], const apf_config_t *c, const apf_obs_t *obs,

@@ -26,9 +26,12 @@ void fapf_reset(fapf_t *s)
     s->hold = 0.0f;
 }
 
-/* A distance over avoid_range, at most 1. */
+/* A distance over avoid_range, at most 1; a reading at the sensor's range (nothing seen) is 1
+   too, even when the sensor reaches less far than avoid_range. */
 static q16_t normalised(const fapf_t *s, uint16_t mm)
 {
+    if (mm >= IR_MAX_MM)
+        return Q16_ONE;
     uint32_t q = ((uint32_t)mm * s->range_scale) >> 12;
     return q < Q16_ONE ? (q16_t)q : Q16_ONE;
 }
@@ -115,10 +118,10 @@ void fapf_plan(fapf_t *s, const float p[PARAM_COUNT], const apf_obs_t *obs, fapf
     if (s->side != 0) {
         out->theta = s->hold;
         float c = cosf(lead);
-        out->v = speed * p[PARAM_V_MAX] * (c > 0.0f ? c : 0.0f);
+        out->v = apf_brake(p, &s->apf, obs, speed * p[PARAM_V_MAX] * (c > 0.0f ? c : 0.0f));
     } else { /* in APF mode since the start of the step, or just left avoidance: f is set */
         out->theta = apf_heading(obs, &f);
-        out->v = apf_speed(p, &f);
+        out->v = apf_brake(p, &s->apf, obs, apf_speed(p, &f));
     }
     out->risk = risk;
 }

@@ -3,8 +3,9 @@
    APF mode follows the APF. Avoidance starts when the fuzzy risk reaches trigger_risk, or when the
    APF is stuck near a sensed obstacle (|F| < stuck_ratio |F_att|, or F pointing away from the
    goal); it latches a side (the more open one), remembers the goal distance, and steers a held
-   heading at the fuzzy turn rate and speed. It ends once the risk is below release_risk, the
-   robot is leave_margin closer to the goal than at the start and the APF direction is clear.
+   heading at the fuzzy turn rate and speed, under the APF's braking limit. It ends once the risk
+   is below release_risk, the robot is leave_margin closer to the goal than at the start and the
+   APF direction is clear. A reading of IR_MAX_MM saw nothing and counts as Far.
 
    The APF force is only computed when it is used: in APF mode and for the leave condition. */
 #ifndef FAPF_FAPF_H

@@ -23,9 +23,9 @@ def start_driving(board, right=0.5, left=-0.5, watchdog_s=None):
     board.run_ms(1)
 
 
-def test_boot_announcement_and_handshake(board):
+def test_boot_announcement_and_handshake(board, fw):
     (boot,) = board.replies()
-    assert boot == sl.HelloReply(sl.PROTOCOL_VERSION, len(sl.PARAMS), 50, sl.MAX_PAYLOAD)
+    assert boot == sl.HelloReply(sl.PROTOCOL_VERSION, len(fw.param_names()), 50, sl.MAX_PAYLOAD)
     n = len(board.received)
     board.send(Msg.HELLO)
     board.run_ms(3)  # the 11-byte reply takes 1 ms on the wire
@@ -104,7 +104,7 @@ def test_emergency_stop_latches_until_hello(board):
 def corruptions(wire: bytes, rng: random.Random) -> list[bytes]:
     """Broken versions of one frame: bit flips, truncations, garbage, oversize."""
     body = wire[:-1]
-    out = []
+    out: list[bytes] = []
     while len(out) < 12:
         flipped = bytearray(body)
         flipped[rng.randrange(len(body))] ^= 1 << rng.randrange(8)

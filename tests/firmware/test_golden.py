@@ -28,6 +28,7 @@ IR_ANGLES = np.array([0.0, -np.pi / 4, -np.pi / 2, np.pi / 4, np.pi / 2])
 IR_MAX = 0.8
 IR_MAX_MM, IR_MIN_MM = 800, 100
 TAU_MAX, V_MAX = 1.87, 0.5  # the "deng" body
+ACCEL_MAX = 2 * TAU_MAX * 0.3 / (10.0 * 0.3**2)  # its full-torque deceleration (sim.accel_max)
 ROBOT = {"tau_max_nm": TAU_MAX, "v_max_mps": V_MAX}
 
 
@@ -130,10 +131,10 @@ def test_avoidance_systems_agree_with_the_python_layer(fw):
         assert worst <= 0.01 * span
 
 
-def random_ir(rng, n):
-    """IR readings (n, 5) in mm: 100..800, a third of them seeing nothing (800)."""
+def random_ir(rng, n, unseen=1 / 3):
+    """IR readings (n, 5) in mm: 100..800, a share `unseen` of them seeing nothing (800)."""
     ir = rng.integers(IR_MIN_MM, IR_MAX_MM, (n, 5), endpoint=True)
-    ir[rng.random((n, 5)) < 1 / 3] = IR_MAX_MM
+    ir[rng.random((n, 5)) < unseen] = IR_MAX_MM
     return ir
 
 
@@ -143,15 +144,23 @@ def apf_config(fw, params) -> C.Array:
     return config
 
 
-def test_apf_force_and_reference_agree_for_random_readings_and_goals(fw):
+@pytest.mark.parametrize("braking", [False, True])
+def test_apf_force_and_reference_agree_for_random_readings_and_goals(fw, braking):
+    """With braking, the body's deceleration is known and the speed limited to what can stop
+    short of the forward readings; brake_fraction and stop_distance vary, and fewer obstacles
+    are seen (among many the APF mostly points away, speed 0)."""
     rng = np.random.default_rng(5)
-    params = fw.params(**ROBOT)
-    planner = ModifiedAPF({"knowledge": "sensors", "aggregate": "sum"})
-    planner.reset(context())
-    for ir in random_ir(rng, 400):
-        pose = (*rng.uniform(-3, 3, 2), rng.uniform(-np.pi, np.pi))
-        goal = tuple(rng.uniform(-5, 5, 2))
-        ref = planner.plan(observation(pose, ir, goal))
+    limited = 0
+    for ir in random_ir(rng, 400, 0.8 if braking else 1 / 3):
+        brake = {"brake_fraction": rng.uniform(0, 1), "stop_distance": rng.uniform(0, 0.5)}
+        accel = {"accel_max_mps2": ACCEL_MAX} if braking else {}
+        params = fw.params(**ROBOT, **accel, **brake)
+        planner = ModifiedAPF({"knowledge": "sensors", "aggregate": "sum", **brake})
+        planner.reset(context(ACCEL_MAX if braking else None))
+        position, target = rng.uniform(-3, 3, 2), rng.uniform(-5, 5, 2)
+        bearing = np.arctan2(*(target - position)[::-1])  # headings roughly goal-wards: fast
+        pose, goal = (*position, wrap(bearing + rng.normal(0, 1))), tuple(target)
+        ref, limit = planner.apf_reference(observation(pose, ir, goal))
         out = ApfOut()
         fw.lib.apf_plan(
             params, apf_config(fw, params), C.byref(c_obs(pose, ir, goal)), C.byref(out)
@@ -160,12 +169,16 @@ def test_apf_force_and_reference_agree_for_random_readings_and_goals(fw):
         assert abs(out.v - ref.v[0]) <= 0.01 * V_MAX
         assert out.force == pytest.approx(ref.extras["force"][0], rel=1e-4)
         assert out.obstacles == ref.extras["obstacles"][0]
+        limited += bool(ref.v[0] == limit[0] > 0)
+    assert (limited > 10) == braking  # the limit bound often, and only when known
 
 
 SEQUENCES = {
     # avoid_range = the IR range: with a 1.5 m range every ray reads within it, so the APF
     # direction is never clear and avoidance, once begun, never ends
     "ir range": ({"avoid_range": IR_MAX}, None),
+    # the plugin's 1.5 m: readings of 0.8 m (nothing seen) count as Far; braking known
+    "default range, braking": ({"brake_fraction": 0.8}, ACCEL_MAX),
 }
 
 
@@ -188,7 +201,7 @@ def test_full_fapf_fc_step_agrees_over_a_sequence_with_state_carried(fw, case):
     fw.lib.fuzzy_ctl_configure(ctl, params, DT)
     fw.lib.fuzzy_ctl_reset(ctl)
     pose, ir, goal = np.array([0.0, 0.0, 0.3]), np.full(5, IR_MAX), (15.0, 2.0)
-    v, sides, worst = 0.0, set(), 0.0
+    v, sides, worst, unseen = 0.0, set(), 0.0, 0
     # phases of 3 s: obstacle ahead and on the right, clearing, ahead and on the left, clearing
     drift = np.array(
         [
@@ -214,10 +227,14 @@ def test_full_fapf_fc_step_agrees_over_a_sequence_with_state_carried(fw, case):
         fw.lib.fapf_plan(state, params, C.byref(c_obs(pose, ir_mm, goal)), C.byref(out))
         fw.lib.fuzzy_ctl_step(ctl, params, out.v, out.theta, v, pose[2], got)
         sides.add(int(ref.extras["side"][0]))
+        unseen += ref.extras["side"][0] != 0 and IR_MAX_MM in ir_mm
         assert out.risk == pytest.approx(ref.extras["risk"][0], abs=0.01), step
         assert abs(wrap(out.theta - ref.theta[0])) <= 0.01 * 2 * np.pi, step
         assert abs(out.v - ref.v[0]) <= 0.01 * V_MAX, step
         worst = max(worst, np.abs(np.array(got) - torque).max())
         assert np.abs(np.array(got) - torque).max() <= 0.01 * 2 * TAU_MAX, step
     print(f"FAPF-FC sequence {case}: worst torque |C - Python| = {worst:.5f} N m of {2 * TAU_MAX}")
-    assert sides == {-1, 0, 1}  # every mode was exercised
+    if case == "ir range":
+        assert sides == {-1, 0, 1}  # every mode was exercised
+    else:
+        assert 0 in sides and len(sides) == 2 and unseen > 50  # followed with readings of nothing
