@@ -13,11 +13,22 @@ float wrap_angle(float a)
     return a;
 }
 
+/* One trigonometric call: the smaller of cos and sin in magnitude (at most 1/sqrt(2)) directly,
+   the other as sqrt(1 - x^2) >= 1/sqrt(2), which float rounding leaves exact to an ulp or two; a
+   sqrt costs a quarter of a sin on the AVR. */
 void odometry_set_heading(pose_t *pose, float theta)
 {
-    pose->theta = wrap_angle(theta);
-    pose->cos_theta = cosf(pose->theta);
-    pose->sin_theta = sinf(pose->theta);
+    float a = wrap_angle(theta), magnitude = fabsf(a);
+    pose->theta = a;
+    if (magnitude < PI_F / 4 || magnitude > 3 * PI_F / 4) { /* |sin| < |cos| */
+        float s = sinf(a), c = sqrtf(1.0f - s * s);
+        pose->sin_theta = s;
+        pose->cos_theta = magnitude < PI_F / 2 ? c : -c;
+    } else {
+        float c = cosf(a), s = sqrtf(1.0f - c * c);
+        pose->cos_theta = c;
+        pose->sin_theta = a < 0.0f ? -s : s;
+    }
 }
 
 void odometry_update(pose_t *pose, int32_t d_right, int32_t d_left, float metres_per_count,
