@@ -5,7 +5,8 @@
  * Commands, one per line; each gets one reply line ("err ..." on failure):
  *   run N K     wait until the K bytes just written to the pty have entered the emulated UART, then
  *               emulate N cycles, spreading the pending encoder edges evenly over them.
- *               -> "ok <cycle> <uart bytes sent by the board since start>"
+ *               -> "ok <cycle> <uart bytes sent by the board since start>", or "err cpu stopped
+ *               (crashed) at pc <byte address> sp <stack pointer> cycle <n>"
  *   adc CH MV   analog input CH (0..15) at MV millivolts                    -> "ok"
  *   enc R L     encoder counts (signed) the right and left wheels turn during the next run -> "ok"
  *   motor       -> "motor <right> <left>": signed PWM -255..255 read from the timer and port registers
@@ -174,8 +175,12 @@ static void serve(void)
             uart_in_expected += k;
             if (deliver_uart_input() < 0)
                 printf("err uart input not delivered\n");
-            else if (run(n) < 0)
-                printf("err cpu stopped\n");
+            else if (run(n) < 0) /* simavr crashes the chip on an invalid opcode or an access
+                                    outside RAM; the PC is just past that instruction */
+                printf("err cpu stopped (%s) at pc 0x%x sp 0x%x cycle %llu\n",
+                       avr->state == cpu_Crashed ? "crashed" : "done", (unsigned)avr->pc,
+                       (unsigned)(avr->data[R_SPL] | avr->data[R_SPH] << 8),
+                       (unsigned long long)avr->cycle);
             else
                 printf("ok %llu %lu\n", (unsigned long long)avr->cycle, uart_out);
         } else if (sscanf(line, "adc %d %d", &ch, &mv) == 2 && ch >= 0 && ch < 16) {
