@@ -1,8 +1,23 @@
 #include "fuzzy_ctl.h"
 
+#include <math.h>
+#include <string.h>
+
 #include "odometry.h"
 
-static float clip(float v, float limit) { return v > limit ? limit : (v < -limit ? -limit : v); }
+/* v clipped to [-limit, limit], limit >= 0. The magnitudes are compared as integers (non-negative
+   floats order as their bits): a few cycles on the AVR, where a float compare is a library call. */
+static float clip(float v, float limit)
+{
+    uint32_t bits, bound;
+    memcpy(&bits, &v, sizeof bits);
+    memcpy(&bound, &limit, sizeof bound);
+    if ((bits & 0x7FFFFFFFu) <= bound)
+        return v;
+    bound |= bits & 0x80000000u; /* the limit with the sign of v */
+    memcpy(&v, &bound, sizeof v);
+    return v;
+}
 
 /* sat(x) in Q15, for x already scaled by FLC_Q15 */
 static int16_t saturate(float x) { return (int16_t)clip(x, FLC_Q15); }
@@ -52,7 +67,7 @@ void fuzzy_ctl_step(fuzzy_ctl_t *c, const float p[PARAM_COUNT], float v_ref, flo
     /* the turning part gets only the torque the forward (braking) part leaves free */
     float limit = p[PARAM_TAU_MAX];
     float forward = clip(u_v, limit);
-    float spare = limit - (forward < 0.0f ? -forward : forward);
+    float spare = limit - fabsf(forward);
     float turning = clip(u_t, spare);
     torque[0] = forward + turning;
     torque[1] = forward - turning;

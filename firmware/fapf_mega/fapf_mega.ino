@@ -67,7 +67,7 @@ static void start_adc_round()
 static uint16_t adc_to_mv(uint16_t raw)
 {
     uint32_t x = (uint32_t)raw * 5000UL;
-    uint32_t q = x >> 10, r = x - q * 1023UL;
+    uint32_t q = (uint16_t)(x >> 8) >> 2, r = x - q * 1023UL;  // x >> 10 without a 10-step loop
     while (r >= 1023UL) {
         q++;
         r -= 1023UL;
