@@ -1,6 +1,10 @@
-"""Firmware benchmark on the emulated ATmega2560 (16 MHz): cycles per control step in host and
-onboard (FAPF-FC) mode from simavr's cycle counter (the time pin D13 is high), and flash/RAM
-headroom of the ELF. Prints Markdown.
+"""Firmware benchmark on the emulated ATmega2560 (16 MHz): cycles per control step from simavr's
+cycle counter (the time pin D13 is high), and flash/RAM headroom of the ELF. Prints Markdown.
+
+Scenarios: host mode (wheel commands); onboard mode (FAPF-FC) with obstacles close enough for the
+avoidance layer to take over; onboard mode in APF mode, five obstacles within d0 but past the
+avoidance inputs' Far (avoid_range 0.8 m) and repelling too weakly (eta 0.01) for the APF to be
+stuck, so every step computes the force from all five rays, its heading and speed.
 
     .venv/bin/python bench/bench_firmware.py [--seconds 5]
 """
@@ -41,14 +45,30 @@ def sizes(elf: Path) -> tuple[int, int]:
     return s[".text"] + s[".data"], s[".data"] + s[".bss"]
 
 
-def control_steps(harness: Path, elf: Path, seconds: float, mode: sl.Mode) -> tuple[int, int, int]:
+NEAR = (0.3, 0.5, 0.7, 0.2, 0.4)  # m, S1..S5
+SCENARIOS: dict[str, tuple[sl.Mode, tuple[float, ...], dict[str, float]]] = {
+    "host mode": (sl.Mode.HOST, NEAR, {}),
+    "onboard mode, avoiding": (sl.Mode.ONBOARD, NEAR, {}),
+    "onboard mode, APF": (sl.Mode.ONBOARD, (0.75,) * 5, {"avoid_range": 0.8, "eta": 0.01}),
+}
+
+
+def control_steps(
+    harness: Path,
+    elf: Path,
+    seconds: float,
+    scenario: tuple[sl.Mode, tuple[float, ...], dict[str, float]],
+) -> tuple[int, int, int]:
     """Drive with moving wheels and obstacles in view (host mode: wheel commands; onboard mode:
-    FAPF-FC avoiding them, heartbeats); return (steps, last, worst)."""
+    FAPF-FC, heartbeats); return (steps, last, worst)."""
+    mode, distances, params = scenario
     with EmulatedBoard(harness, elf) as board:
         board.boot()
-        for ch, d in enumerate((0.3, 0.5, 0.7, 0.2, 0.4)):
+        for ch, d in enumerate(distances):
             board.set_adc(ch, distance_to_mv(d))
         board.send(sl.Msg.HELLO)
+        for name, value in params.items():
+            board.send(sl.Msg.SET_PARAM, sl.set_param(sl.PARAM_INDEX[name], value))
         board.send(sl.Msg.SET_GOAL, sl.set_goal(3.0, 1.0))
         board.send(sl.Msg.START, sl.start(mode))
         board.run_ms(100)  # past the first step (its FLC tables are built at START)
@@ -75,18 +95,17 @@ def main() -> None:
         elf = out / "mega" / "fapf_mega.elf"
         flash, ram = sizes(elf)
         runs = {
-            mode: control_steps(out / "sim" / "harness", elf, args.seconds, mode)
-            for mode in (sl.Mode.HOST, sl.Mode.ONBOARD)
+            name: control_steps(out / "sim" / "harness", elf, args.seconds, scenario)
+            for name, scenario in SCENARIOS.items()
         }
     period = 50 * F_CPU // 1000
     print("| firmware on the emulated ATmega2560 (16 MHz) | value |")
     print("|---|---|")
-    for mode, (steps, last, worst) in runs.items():
-        name = mode.name.lower()
-        print(f"| {name} mode: control steps measured | {steps} in {args.seconds:g} s emulated |")
-        print(f"| {name} mode: cycles per control step (last) | {last} |")
+    for name, (steps, last, worst) in runs.items():
+        print(f"| {name}: control steps measured | {steps} in {args.seconds:g} s emulated |")
+        print(f"| {name}: cycles per control step (last) | {last} |")
         print(
-            f"| {name} mode: cycles per control step (worst) | {worst} "
+            f"| {name}: cycles per control step (worst) | {worst} "
             f"({worst / F_CPU * 1e3:.2f} ms, {100 * worst / period:.1f} % of the 50 ms period) |"
         )
     print(
