@@ -170,6 +170,7 @@ def test_apf_force_and_reference_agree_for_random_readings_and_goals(fw, braking
         assert out.force == pytest.approx(ref.extras["force"][0], rel=1e-4)
         assert out.obstacles == ref.extras["obstacles"][0]
         limited += bool(ref.v[0] == limit[0] > 0)
+    print(f"braking {braking}: the limit bound in {limited} of 400")
     assert (limited > 10) == braking  # the limit bound often, and only when known
 
 
