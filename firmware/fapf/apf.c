@@ -5,12 +5,10 @@
 #include "flash.h"
 #include "odometry.h"
 
-#define HALF_SQRT2 0.70710678f
-
 /* 1 / d in 1/m for every reading the IR curve can give below its range (IR_MIN_MM ..
    IR_MAX_MM - 1), in flash: the five divisions would cost 2,500 cycles a step on the AVR. Never
    below 0.1 m, so the plugin's 0.02 m floor (MIN_DISTANCE) is never reached. */
-#define R(mm) 1000.0f / (mm)
+#define R(mm) (1000.0f / (mm))
 #define R10(mm) R(mm), R(mm + 1), R(mm + 2), R(mm + 3), R(mm + 4), R(mm + 5), R(mm + 6), R(mm + 7), \
                 R(mm + 8), R(mm + 9)
 #define R100(mm) R10(mm), R10(mm + 10), R10(mm + 20), R10(mm + 30), R10(mm + 40), R10(mm + 50), \
@@ -61,8 +59,8 @@ void apf_force(const float p[PARAM_COUNT], const apf_config_t *c, const apf_obs_
     }
     float rx = 0.0f, ry = 0.0f, k = 0.0f;
     if (count) { /* S1 ahead, S3 right, S5 left, S2 and S4 at -45 and +45 degrees */
-        rx = w[0] + HALF_SQRT2 * (w[1] + w[3]);
-        ry = w[4] - w[2] + HALF_SQRT2 * (w[3] - w[1]);
+        rx = w[0] + APF_HALF_SQRT2 * (w[1] + w[3]);
+        ry = w[4] - w[2] + APF_HALF_SQRT2 * (w[3] - w[1]);
         k = p[PARAM_ETA] * goal_factor * d_goal;
     }
     float d_att = d_goal < p[PARAM_D_STAR] ? d_goal : p[PARAM_D_STAR];

@@ -15,6 +15,9 @@
 extern "C" {
 #endif
 
+/* Rays S1 ahead, S2 and S3 right at 45 and 90 degrees, S4 and S5 left: the diagonal ones' cos. */
+#define APF_HALF_SQRT2 0.70710678f
+
 typedef struct {
     float x, y, theta; /* odometry pose */
     float cos_theta, sin_theta;

@@ -8,7 +8,6 @@
 #define PI_F 3.14159265f
 #define TIE_MM 50         /* readings closer than this count as equal when choosing a side */
 #define TAN_TIE 0.0500417f /* tan(0.05): headings closer than 0.05 rad count as equal */
-#define HALF_SQRT2 0.70710678f
 
 void fapf_configure(fapf_t *s, const float p[PARAM_COUNT], float dt)
 {
@@ -67,7 +66,8 @@ static int clear(const fapf_t *s, const apf_obs_t *obs, const apf_force_t *f)
 {
     if (f->x < 0.0f)
         return 0;
-    float along[IR_COUNT] = {f->x, HALF_SQRT2 * (f->x - f->y), -f->y, HALF_SQRT2 * (f->x + f->y), f->y};
+    float along[IR_COUNT] = {f->x, APF_HALF_SQRT2 * (f->x - f->y), -f->y,
+                             APF_HALF_SQRT2 * (f->x + f->y), f->y}; /* F.u per ray */
     float squared = (1.0f - 2e-6f) * (f->x * f->x + f->y * f->y); /* 45 degrees + 1e-6 rad */
     for (uint8_t i = 0; i < IR_COUNT; i++)
         if (obs->ir[i] < s->range_mm && along[i] >= 0.0f && 2.0f * along[i] * along[i] >= squared)
