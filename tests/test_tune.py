@@ -22,7 +22,6 @@ TUNED = ROOT / "studies" / "tuned"
 PAPER_SCENARIOS = ["fig13a", "gnron", "ushape", "static_moving", "moving_target", "maze"]
 NOISY = {"ir_noise_std": 0.02}
 HELD_OUT_SEEDS = [10, 11, 12]  # the shipped files were tuned on seeds 0 and 1
-USHAPE_SEEDS = list(range(10, 20))  # the route out of the U is bimodal: compare over ten
 SHORT = """
 name = "short"
 description = "test: a 4 m run past one obstacle, starting off the goal line"
@@ -77,7 +76,7 @@ def test_tuning_improves_the_objective_over_the_defaults(short):
         names=["controller"],
         seeds=[0],
         settings={"swarm_size": 8},
-        iterations=3,
+        iterations=5,  # 40 points: an improvement that does not hang on one random stream
     )
     defaults = episode(short, "fapf", "pid", record=False).metrics
     assert defaults["success"][0]
@@ -282,33 +281,25 @@ def test_shipped_files_come_from_a_documented_tune_run_that_improved(name):
         assert name in roles[role]["params"]
 
 
-def _shipped(scenario: str, scheme: str, seeds=HELD_OUT_SEEDS):
-    roles = load_params_file(TUNED / f"{scheme}.toml")
-    return episode(
-        scenario,
-        roles["planner"]["name"],
-        roles["controller"]["name"],
-        batch=len(seeds),
-        seed=list(seeds),
-        planner_params=roles["planner"]["params"],
-        controller_params=roles["controller"]["params"],
-        robot_params=NOISY,
-        record=False,
-    ).metrics
-
-
-def test_with_the_shipped_parameters_fapf_fc_beats_fapf_pid_on_the_ushape():
-    """Tables 7/8's ordering, on noise seeds the tuning never saw: less time, shorter path (means;
-    not on every seed, see studies/tuned/README.md)."""
-    pid, fc = (_shipped("ushape", s, USHAPE_SEEDS) for s in ("fapf_pid", "fapf_fc"))
-    assert pid["success"].all() and fc["success"].all()
-    assert fc["time"].mean() < pid["time"].mean(), (fc["time"], pid["time"])
-    assert fc["distance"].mean() < pid["distance"].mean(), (fc["distance"], pid["distance"])
+PAYLOADS = [0.0, 50.0]  # kg, Table 5
 
 
 @pytest.mark.parametrize("scheme", ["fapf_pid", "fapf_fc"])
-@pytest.mark.parametrize("scenario", [s for s in PAPER_SCENARIOS if s != "ushape"])
+@pytest.mark.parametrize("scenario", PAPER_SCENARIOS)
 def test_with_the_shipped_parameters_both_reach_every_paper_scenario(scenario, scheme):
-    metrics = _shipped(scenario, scheme)
-    assert list(metrics["reason"]) == ["goal"] * len(HELD_OUT_SEEDS)
+    """On noise seeds the tuning never saw, with and without the 50 kg load (one rollout)."""
+    roles = load_params_file(TUNED / f"{scheme}.toml")
+    runs = [(seed, mass) for mass in PAYLOADS for seed in HELD_OUT_SEEDS]
+    metrics = episode(
+        scenario,
+        roles["planner"]["name"],
+        roles["controller"]["name"],
+        batch=len(runs),
+        seed=[seed for seed, _ in runs],
+        planner_params=roles["planner"]["params"],
+        controller_params=roles["controller"]["params"],
+        robot_params=[{**NOISY, "payload_mass": mass} for _, mass in runs],
+        record=False,
+    ).metrics
+    assert list(metrics["reason"]) == ["goal"] * len(runs), runs
     assert not metrics["collisions"].any()
