@@ -6,6 +6,9 @@
 
 float wrap_angle(float a)
 {
+    if (fabsf(a) > 4.0f * PI_F) /* a SET_POSE may carry any float: beyond 2^25 subtracting 2 pi
+                                   changes nothing and the loops below would never end */
+        a = fmodf(a, 2.0f * PI_F);
     while (a > PI_F)
         a -= 2.0f * PI_F;
     while (a <= -PI_F)

@@ -3,6 +3,7 @@ compared with the Python decoder, which is fuzzed on its own too."""
 
 from __future__ import annotations
 
+import math
 import struct
 import subprocess
 
@@ -94,3 +95,20 @@ def test_python_decoder_accepts_only_valid_frames_and_counts_the_rest(data):
     oversize_segments = sum(len(s) > sl.MAX_ENCODED for s in segments)
     assert c["ok"] == len(frames)
     assert c["ok"] + c["cobs"] + c["length"] + c["crc"] + oversize_segments == len(segments)
+
+
+def test_set_pose_with_a_far_off_heading_is_wrapped_and_answered(fw):
+    """Found by the fuzzer: a SET_POSE of theta = -4.8e17 hung the board in wrap_angle (adding
+    2 pi changes nothing at that size), and its main loop and watchdog with it."""
+    board, decoder = fw.board(), sl.FrameDecoder()
+    for seq, theta in enumerate((-4.8e17, 3e38, 1e6, math.inf)):
+        frame = sl.Frame(sl.Msg.SET_POSE, seq, sl.set_pose(0.0, 0.0, theta))
+        board.receive(sl.encode_frame(frame), now_ms=seq)
+        board.step(now_ms=50 * (seq + 1))
+        replies = [sl.parse_reply(f) for f in decoder.feed(board.take())]
+        assert sl.Ack(seq, sl.Msg.SET_POSE) in replies  # answered: the board did not hang
+        (telemetry,) = [r for r in replies if isinstance(r, sl.Telemetry)]
+        if math.isinf(theta):
+            assert math.isnan(telemetry.theta)  # no heading, but no hang either
+        else:
+            assert abs(telemetry.theta) <= 3.1415927  # float32 pi
