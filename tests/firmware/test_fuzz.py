@@ -63,7 +63,7 @@ def fuzz_driver(host_build):
 def run_c_parser(proc, data: bytes) -> tuple[list[sl.Frame], dict[str, int]]:
     proc.stdin.write(struct.pack("<H", len(data)) + data)
     proc.stdin.flush()
-    frames = []
+    frames: list[sl.Frame] = []
     while True:
         line = proc.stdout.readline().decode()
         assert line, f"fuzz driver died: {proc.stderr.read().decode()[-3000:]}"
