@@ -110,6 +110,9 @@ PARAMS: tuple[ParamInfo, ...] = (
     ParamInfo("azimuth_u_r2", 0.6666667, 0.2, 0.9),
     ParamInfo("azimuth_u_r1", 0.5, 0.2, 0.9),
     ParamInfo("steepness", 4.0, 1.0, 20.0),
+    ParamInfo("accel_max_mps2", 0.0, 0.0, 1000.0),  # 0: unknown, no braking limit on board
+    ParamInfo("brake_fraction", 0.5, 0.0, 1.0),
+    ParamInfo("stop_distance", 0.05, 0.0, 1.0),
 )
 PARAM_INDEX = {p.name: i for i, p in enumerate(PARAMS)}
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 
-import pytest
 from fapf_plugins.robots import serial_link as sl
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -67,11 +66,6 @@ def test_param_table_matches_the_firmware(fw):
             assert math.isclose(fw.lib.params_bound(i, which), value, rel_tol=1e-6)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="plugins/robots/serial_link.py PARAMS lacks the braking entries the firmware appended "
-    "(accel_max_mps2, brake_fraction, stop_distance); remove this mark once it has them",
-)
 def test_param_table_has_every_firmware_parameter(fw):
     assert [p.name for p in sl.PARAMS] == fw.param_names()
 
