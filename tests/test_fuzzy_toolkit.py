@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fapf_plugins.planners.avoidance import distance_variable
 
 from fapf_core.errors import ConfigError
 from fapf_core.fuzzy import defuzz
@@ -190,32 +191,86 @@ def test_batch_with_per_item_params_equals_item_by_item(and_op, method):
 
 @pytest.mark.parametrize("and_op", ["min", "prod"])
 @pytest.mark.parametrize("per_item", [False, True])
-def test_fast_path_equals_general_path(and_op, per_item):
+@pytest.mark.parametrize("path", ["fast", "tables"])  # min: the partition path, then tables
+def test_fast_path_equals_general_path(and_op, per_item, path):
     rng = np.random.default_rng(7)
     n = 3000
     cs = [_random_centres(rng, n if per_item else 1) for _ in range(3)]
     flc = pd_flc(*cs, and_op=and_op)
     e, de = rng.uniform(-1.2, 1.2, (2, n))
-    assert np.allclose(flc(e, de, path="fast"), flc(e, de, path="general"), atol=1e-8)
+    assert np.allclose(flc(e, de, path=path), flc(e, de, path="general"), atol=1e-8)
 
 
-def test_fast_path_is_batch_invariant():
-    """Each item gives bit-identically what it gives alone, whatever the rest of the batch."""
+@pytest.mark.parametrize(
+    ("path", "n_sets"),
+    [("auto", 4), ("auto", 12), ("tables", 4)],  # partition: tables made at once / when needed
+)
+def test_fast_path_is_batch_invariant(path, n_sets):
+    """Each item gives bit-identically what it gives alone (B = 1), whatever the rest of the
+    batch: other items, other parameter sets, the batch size."""
     rng = np.random.default_rng(5)
-    sets = [_random_centres(rng, 4) for _ in range(3)]
-    pick = rng.integers(0, 4, 500)  # 500 items drawn from 4 parameter sets
+    sets = [_random_centres(rng, n_sets) for _ in range(3)]
+    pick = rng.integers(0, n_sets, 500)  # 500 items drawn from the parameter sets
     e, de = rng.uniform(-1.2, 1.2, (2, 500))
-    together = pd_flc(*[c[pick] for c in sets])(e, de)
+    together = pd_flc(*[c[pick] for c in sets])(e, de, path=path)
     for i in range(0, 500, 25):
         alone = pd_flc(*[c[pick[i : i + 1]] for c in sets])
-        assert np.array_equal(alone(e[i : i + 1], de[i : i + 1]), together[i : i + 1])
+        assert np.array_equal(alone(e[i : i + 1], de[i : i + 1], path=path), together[i : i + 1])
     shared = pd_flc(*[c[:1] for c in sets])
-    assert np.array_equal(shared(e[pick == 0], de[pick == 0]), together[pick == 0])
+    assert np.array_equal(shared(e[pick == 0], de[pick == 0], path=path), together[pick == 0])
     # a long batch: np.interp then precomputes its slopes, and the results must not change
     x = rng.uniform(-1, 1, (2, 40_000))
     assert np.array_equal(
-        shared(*x)[::4000], [shared(*x[:, i : i + 1])[0] for i in range(0, 40_000, 4000)]
+        shared(*x, path=path)[::4000],
+        [shared(*x[:, i : i + 1], path=path)[0] for i in range(0, 40_000, 4000)],
     )
+
+
+@pytest.mark.parametrize("c3", [1.0, 0.7])  # c3 = 1: NB and PB have no core
+def test_partition_path_at_breakpoints_and_outside_the_universe(c3):
+    """At label centres, midpoints, the universe's ends and beyond: as the grid, B=1 as batched."""
+    c = centres_from_ratios(c3, 0.6, 0.4)
+    flc = pd_flc(c, c, centres_from_ratios(1.0, 2 / 3, 0.5))
+    c1, c2, _ = c[0]
+    points = np.array([-1.5, -1, -c3, -(c2 + c3) / 2, -c2, -c1, -c1 / 2, 0.0, c1, c2, c3, 1, 9])
+    e, de = (a.ravel() for a in np.meshgrid(points, points))
+    fast = flc(e, de)
+    assert np.allclose(fast, flc(e, de, path="general"), atol=1e-8)
+    assert np.array_equal(fast, [flc(e[i : i + 1], de[i : i + 1])[0] for i in range(len(e))])
+    with np.errstate(invalid="ignore"):  # numpy warns on casting the NaN's key
+        assert np.isnan(flc(np.array([np.nan, 0.0]), np.zeros(2))).tolist() == [True, False]
+
+
+def test_partition_path_with_an_incomplete_rule_base():
+    """The avoidance layer's inputs (shoulders reaching past [0, 1]) and rules missing: where
+    none fires the default comes out, as on the grid; elsewhere the same values."""
+    out = Variable(
+        "risk",
+        0.0,
+        1.0,
+        {f"L{i}": MF.make("tri", c - 0.5, c, c + 0.5) for i, c in enumerate((0.0, 0.5, 1.0))},
+    )
+    rules = [(("Near", "Near"), "L2"), (("Near", "Far"), "L1"), (("Far", "Medium"), "L0")]
+    labels = ("Near", "Medium", "Far")
+    base = RuleBase.from_rules(rules, (labels, labels), out.labels, complete=False)
+    system = Mamdani(
+        [distance_variable("front"), distance_variable("side")], out, base, default=0.25
+    )
+    assert system.fast_path == "partition"
+    x = np.random.default_rng(8).uniform(-0.2, 1.2, (2, 4000))
+    fast = system(*x)
+    assert np.allclose(fast, system(*x, path="general"), atol=1e-8)
+    assert np.count_nonzero(fast == 0.25) > 100  # e.g. both Medium: no rule
+
+
+def test_which_fast_path():
+    c = centres_from_ratios(1.0, 2 / 3, 0.5)
+    assert pd_flc(c, c, c).fast_path == "partition"
+    assert pd_flc(*[_random_centres(np.random.default_rng(2), 9)] * 3).fast_path == "partition"
+    assert pd_flc(c, c, c, and_op="prod").fast_path == "tables"  # needs the min AND
+    assert _two_rule_system().fast_path == "tables"  # one input
+    flc = pd_flc(c, c, c)
+    assert Mamdani(flc.inputs, flc.output, flc.rules, defuzz="mom").fast_path is None
 
 
 def test_fast_path_with_gaussian_inputs_many_labels_active():

@@ -32,7 +32,7 @@ SPAN = 2.0 * UNITS  # positions per table: levels lie in [0, 1]
 MAX_TABLES = 2**20  # keeps every position exact: 20 + 31 bits < 53
 
 
-def _tables(g: Array, w_a: Array, w_m: Array) -> tuple[Array, Array]:
+def level_tables(g: Array, w_a: Array, w_m: Array) -> tuple[Array, Array]:
     """Per row of g (M, N): breakpoints in units (M, N + 2) and values area + 1j*moment of
     sum_x w(x) min(level, g(x)); it is linear between consecutive sorted values of g."""
     order = np.argsort(g, axis=1, kind="stable")
@@ -55,8 +55,8 @@ def _increments(m_c: Array, cover: Array, w_a: Array, w_m: Array) -> tuple[Array
     row by row in one call: rows SPAN apart, an exact shift, so a row's values never depend on
     which other rows were built with it.
     """
-    xc, fc = _tables(m_c, w_a, w_m)
-    xh, fh = _tables(np.minimum(m_c, cover), w_a, w_m)
+    xc, fc = level_tables(m_c, w_a, w_m)
+    xh, fh = level_tables(np.minimum(m_c, cover), w_a, w_m)
     xp = np.sort(np.hstack((xc, xh)), axis=1)
     rows = SPAN * np.arange(len(xp))[:, None]
     inc = np.interp(xp + rows, (xc + rows).ravel(), fc.ravel())

@@ -5,9 +5,14 @@ antecedent memberships; clip each output MF at the strongest rule naming it (min
 max aggregation); defuzzify on a grid of `resolution` points over the output universe.  When no
 rule fires the output is `default` (the universe midpoint unless given), never NaN.
 
-With the centroid, a fast path (fast.py) skips the grid: exact up to levels rounded to 1e-9,
-with tables per distinct set of output MFs, and the same arithmetic for every batch size.
-`path="general"` forces the grid (any defuzzifier); `path="fast"` refuses to fall back to it.
+With the centroid, a fast path skips the grid: exact up to levels rounded to 1e-9, with tables
+per distinct set of MF parameters, and the same arithmetic for every batch size.  Two inputs
+whose labels partition their universe, with the min AND (the paper's FLCs) take partition.py:
+a few numpy calls per evaluation.  Other systems take fast.py (at most
+9 output labels), which `path="tables"` also forces: its results are bit-identical to those of
+earlier versions.  The two differ in the last bits (about 1e-9).  `path="general"` forces the
+grid (any defuzzifier); `path="fast"` refuses to fall back to it.  A path's tables are made at
+its first evaluation, or when `fast_path` is asked.
 
 Batch invariance: on the fast path an item's output is bit-identical whatever else is in its
 batch (elementwise arithmetic, exact max, additions in a fixed order); episodes can be chunked
@@ -17,17 +22,19 @@ freely and an optimiser may evaluate per-particle parameters in one batch.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
 
 from .defuzz import GRID_METHODS, METHODS, from_moments, trapezoid_weights, weighted_average
 from .fast import MAX_LABELS, CentroidTables
+from .partition import PartitionCentroid, partition_centroid
 from .rules import RuleBase
 from .variables import Ramps, Variable
 
 Array = np.ndarray
-Path = Literal["auto", "general", "fast"]
+Path = Literal["auto", "fast", "tables", "general"]
 REDUCEAT_BELOW = 64  # batch size from which the strongest rule per label is found block by block
 
 
@@ -56,7 +63,6 @@ class Mamdani:
         self.and_op, self.defuzz = and_op, defuzz
         self.default = (output.lo + output.hi) / 2 if default is None else float(default)
         self.grid = output.grid(resolution)
-        self.out_mf = output.on_grid(self.grid)  # (P, K, N)
         self.w_area, self.w_moment = trapezoid_weights(self.grid)
         order = np.argsort(rules.consequents, kind="stable")
         self._inverse = np.argsort(order)
@@ -71,15 +77,41 @@ class Mamdani:
         self._present, self._starts = np.unique(rules.consequents[order], return_index=True)
         ends = [*self._starts[1:].tolist(), len(order)]
         self._blocks = list(zip(self._present.tolist(), self._starts.tolist(), ends, strict=True))
-        self._fast: CentroidTables | None = None
-        if defuzz == "centroid" and len(output.labels) <= MAX_LABELS:
-            self._fast = self._centroid_tables()
+
+    @property
+    def fast_path(self) -> str | None:
+        """Which fast centroid "auto" takes: "partition", "tables" or None (the grid); asking
+        makes the path's tables, else its first evaluation does."""
+        if self._partition is not None:
+            return "partition"
+        return "tables" if self._fast is not None else None
+
+    @cached_property
+    def _partition(self) -> PartitionCentroid | None:
+        """The partition path (partition.py) where it applies."""
+        if self.defuzz != "centroid" or self.and_op != "min":
+            return None
+        weights, empty = (self.w_area, self.w_moment), (self._width, self.default)
+        return partition_centroid(self.inputs, self.output, self.rules, self.grid, weights, empty)
+
+    @cached_property
+    def _fast(self) -> CentroidTables | None:
+        """The tables path (fast.py) where it applies."""
+        if self.defuzz != "centroid" or len(self.output.labels) > MAX_LABELS:
+            return None
+        return self._centroid_tables()
+
+    @cached_property
+    def out_mf(self) -> Array:
+        """The output MFs on the grid, (P, K, N)."""
+        return self.output.on_grid(self.grid)
 
     def _centroid_tables(self) -> CentroidTables:
         """Tables for each distinct set of output MF parameters."""
         params = np.concatenate([mf.params for mf in self.output.terms.values()], axis=1)
         _, first, group = np.unique(params, axis=0, return_index=True, return_inverse=True)
-        return CentroidTables(self.out_mf[first], group.reshape(-1), self.w_area, self.w_moment)
+        mfs = self.output.select(first).on_grid(self.grid)
+        return CentroidTables(mfs, group.reshape(-1), self.w_area, self.w_moment)
 
     def memberships(self, *x: Array) -> list[Array]:
         """One (B, L_j) membership array per input."""
@@ -125,11 +157,13 @@ class Mamdani:
 
     def __call__(self, *x: Array, path: Path = "auto") -> Array:
         """Crisp output (B,) for inputs (B,) each."""
-        if self._fast is not None and path != "general":
+        if path in ("auto", "fast") and self._partition is not None:
+            return self._partition(x)
+        if path != "general" and self._fast is not None:
             area, moment = self._fast.moments(self.strengths(*x))
             return from_moments(area, moment, self._width, self.default)
-        if path == "fast":
-            raise ValueError("no fast path: needs the centroid and at most 9 output labels")
+        if path in ("fast", "tables"):
+            raise ValueError(f"no {path} path: needs the centroid and at most 9 output labels")
         s = self.strengths(*x)
         if self.defuzz == "weighted_average":
             centres = (self.out_mf * self.w_moment).sum(-1) / (self.out_mf * self.w_area).sum(-1)

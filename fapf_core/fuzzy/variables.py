@@ -90,6 +90,14 @@ class Variable:
         """P: 1 when every MF is shared by the batch, else the number of parameter sets."""
         return max(mf.batch for mf in self.terms.values())
 
+    def select(self, rows: Array) -> Variable:
+        """The same labels with per-item MF parameters taken at `rows` (shared ones kept)."""
+        terms = {
+            label: mf if mf.batch == 1 else MF(mf.shape, mf.params[rows])
+            for label, mf in self.terms.items()
+        }
+        return Variable(self.name, self.lo, self.hi, terms)
+
     def _direct(self, x: Array, axis: int) -> Array:
         return np.stack([mf(x) for mf in self.terms.values()], axis=axis)
 

@@ -1,0 +1,367 @@
+"""Fast centroid for inputs whose labels partition the universe, with the min AND: a few numpy
+calls per evaluation, whatever the batch size, the grid or the number of rules.
+
+The labels of an input *partition* its universe when they are triangles or trapezoids in order,
+each label's falling edge the next one's rising edge, the first label 1 at lo and the last at hi
+(so memberships sum to 1 and at most two are nonzero).  Each x then lies in a *half-cell*: a
+dominant label, with membership 1 - l, and at most one other label, with membership l <= 1/2
+(its *level*).  With the min AND a rule fires above t exactly when each of its labels does, so
+the aggregated set above t is made of the output labels S(t) of the rules whose labels all lie
+above t.  Below t = 1/2 an input keeps both labels while t < l_j, above 1/2 only the dominant
+one while t < 1 - l_j.  Integrating over t, with inclusion-exclusion over the inputs that keep
+both labels, the area (and the first moment, with the other weights) is
+
+    sum over nonempty input subsets T of  Psi_T(min_{j in T} l_j),
+
+    Psi_T(l) = sum_{U subset of T} (-1)^|T - U| G_{S_U}(l) + (-1)^(|T| + 1) G_{S_0}(1 - l),
+
+where S_U are the output labels of the rules whose inputs in U take either of their two labels
+and the others their dominant one (S_0: the dominant labels only), and
+G_S(l) = sum_x w(x) min(l, max_{k in S} m_k(x)) is piecewise linear in l (fast.level_tables).
+Two inputs: three look-ups per item, at l_1, l_2 and min(l_1, l_2).
+
+Evaluation is two np.interp on tables packed side by side.  The first reads, over the input
+universe, each input's half-cell (a part of a key; the first input's also holds the item's
+parameter group) and level; the second reads the three Psi of that key at the levels.  Input
+positions are whole numbers in [2^52, 2^53), where float64 steps by exactly 1, and level
+positions lie in [2^22, 2^23), where it steps by 2^-30: adding a table's start both rounds
+(inputs to 2^-34 of the universe or finer, levels to 2^-30) and shifts exactly, so interpolation
+sees the same differences wherever a table sits.  Everything that does not depend on the inputs
+is made when the system is built: the input tables, and the Psi tables too unless there are
+many parameter groups (then each is made the first time an item needs it).
+
+Batch invariance: an item's result depends only on its own inputs and parameters (elementwise
+arithmetic, exact min, additions in a fixed order), never on what else is in the batch.  A NaN
+input gives NaN.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+from collections import Counter
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from .defuzz import EMPTY, from_moments
+from .fast import UNITS, level_tables
+from .rules import RuleBase
+from .variables import Variable
+
+Array = np.ndarray
+Interp = Callable[[Any, Array, Array, None, None], Array]
+try:  # np.interp's compiled kernels, without its Python wrapper (a third of a small call)
+    from numpy._core import multiarray as _kernels
+except ImportError:  # numpy 1.x
+    from numpy.core import multiarray as _kernels  # type: ignore[no-redef]
+interp: Interp = _kernels.interp
+interp_complex: Interp = _kernels.interp_complex  # type: ignore[assignment]
+MAX_LABELS = 62  # output label sets are bit masks in int64
+ORIGIN = 2.0**52  # float64 steps by exactly 1 from here to 2^53
+INPUT_SPAN = 2.0**36  # positions per input table; a universe takes 2^34 to 2^35 of them
+LEVEL_ORIGIN = 2.0**22  # float64 steps by 2^-30 (1 / UNITS) from here to 2^23
+EAGER_TABLES = 256  # up to this many Psi tables are all built with the system, else lazily
+MIN_WIDTH = 4  # positions of the narrowest hand-over (its four table points must differ)
+HALF = UNITS / 2
+
+
+def handovers(var: Variable) -> Array | None:
+    """Where each label hands over to the next, (P, L - 1, 2): the falling edge [c, d] of the
+    label, the rising edge of the next; None unless the labels partition the universe."""
+    mfs = list(var.terms.values())
+    if len(mfs) < 2 or any(mf.shape not in ("tri", "trap") for mf in mfs):
+        return None
+    rows = [mf.params[:, [0, 1, 1, 2]] if mf.shape == "tri" else mf.params for mf in mfs]
+    a, b, c, d = np.moveaxis(np.stack(np.broadcast_arrays(*rows), axis=1), -1, 0)  # (P, L)
+    chained = (c[:, :-1] == a[:, 1:]) & (d[:, :-1] == b[:, 1:]) & (c[:, :-1] < d[:, :-1])
+    ends = (b[:, 0] <= var.lo) & (c[:, 0] >= var.lo) & (d[:, -2] <= var.hi) & (c[:, -1] >= var.hi)
+    if not (np.all(chained) and np.all(ends) and np.all(b <= c)):
+        return None
+    return np.stack((c[:, :-1], d[:, :-1]), axis=-1)
+
+
+def half_cells(n_labels: int) -> tuple[Array, Array]:
+    """Dominant and other label (-1: none) of each half-cell: first the core of each label,
+    then the two halves of each hand-over (the lower label dominates the left one)."""
+    low = np.arange(n_labels - 1)
+    dominant = np.concatenate((np.arange(n_labels), np.stack((low, low + 1), axis=1).ravel()))
+    other = np.concatenate((np.full(n_labels, -1), np.stack((low + 1, low), axis=1).ravel()))
+    return dominant, other
+
+
+def _input_points(edges: Array, width: float, stride: int) -> tuple[Array, ...]:
+    """Tables of code = half-cell * stride and of level over positions [0, width], for
+    hand-overs `edges` (G, L - 1, 2) in positions: points, codes, levels, which to keep, each
+    (G, 6 L).
+
+    Per label its core (two points, fewer when it is empty), then its hand-over to the next:
+    the left half, the level rising from 0 to about 1/2, then the right half falling back to 0.
+    Where the half-cell changes the code jumps between neighbouring whole positions."""
+    g, n = edges.shape[0], edges.shape[1] + 1
+    a, b = edges[..., 0], edges[..., 1]
+    first, last = np.zeros((g, 1)), np.full((g, 1), width)
+    core = np.stack((np.hstack((first, b + 1)), np.hstack((a, last))), axis=-1)  # (G, L, 2)
+    core_code = np.broadcast_to((np.arange(n) * stride)[:, None], core.shape)
+    core_keep = np.stack((core[..., 0] <= core[..., 1], core[..., 0] < core[..., 1]), axis=-1)
+    mid = a + (b - a) // 2
+    cross = np.stack((a + 1, mid, mid + 1, b), axis=-1)  # (G, L - 1, 4)
+    left = (n + 2 * np.arange(n - 1)) * stride
+    cross_code = np.broadcast_to(
+        np.stack((left, left, left + stride, left + stride), axis=-1), cross.shape
+    )
+    cross_level = np.stack((cross[..., 0] - a, mid - a, b - cross[..., 2], b - b), axis=-1)
+    cross_level /= (b - a)[..., None]
+    none = np.zeros((g, 1, 4))
+    pos = np.concatenate((core, np.hstack((cross, none))), axis=-1)
+    code = np.concatenate((core_code, np.hstack((cross_code, none))), axis=-1)
+    level = np.concatenate((0 * core, np.hstack((cross_level, none))), axis=-1)
+    keep = np.concatenate(
+        (core_keep, np.hstack((np.ones((g, n - 1, 4), bool), none.astype(bool)))), axis=-1
+    )
+    return tuple(part.reshape(g, -1) for part in (pos, code, level, keep))
+
+
+def _label_mask(table: Array, cells: list[tuple[Array, Array]], key: tuple, full: tuple) -> int:
+    """Output labels (bit mask) of the rules on the dominant label of each input, and on either
+    label of the inputs in `full`."""
+    choices = []
+    for j, (dominant, other) in enumerate(cells):
+        labels = [dominant[key[j]]]
+        if j in full and other[key[j]] >= 0:
+            labels.append(other[key[j]])
+        choices.append(labels)
+    mask = 0
+    for combo in itertools.product(*choices):
+        if table[combo] >= 0:
+            mask |= 1 << int(table[combo])
+    return mask
+
+
+def _subsets(items: Sequence[int], smallest: int = 0) -> list[tuple[int, ...]]:
+    return [t for r in range(smallest, len(items) + 1) for t in itertools.combinations(items, r)]
+
+
+@functools.lru_cache(maxsize=16)
+def _terms(sizes: tuple[int, ...], consequents: bytes) -> tuple[Array, ...]:
+    """Which Psi each input subset ({1}, {2}, {1, 2}: rows) reads for each local key (columns),
+    and each Psi's components: mask number, read at 1 - l or not, coefficient; and the masks.
+    Depends only on the rule table, so it is shared by every system built on it."""
+    table = np.frombuffer(consequents, dtype=np.int64).reshape(sizes)
+    cells = [half_cells(n) for n in sizes]
+    subsets = _subsets(range(len(sizes)), 1)
+    found: dict[tuple, int] = {}
+    which = np.zeros((len(subsets), int(np.prod([len(d) for d, _ in cells]))), dtype=np.intp)
+    for local, key in enumerate(itertools.product(*(range(len(d)) for d, _ in cells))):
+        masks = {u: _label_mask(table, cells, key, u) for u in _subsets(range(len(sizes)))}
+        for i, t in enumerate(subsets):
+            terms: Counter[tuple[int, bool]] = Counter()
+            for u in _subsets(t):
+                terms[masks[u], False] += (-1) ** (len(t) - len(u))
+            terms[masks[()], True] += (-1) ** (len(t) + 1)
+            psi = tuple(sorted((m, r, c) for (m, r), c in terms.items() if c and m))
+            which[i, local] = found.setdefault(psi, len(found))
+    width = 2 ** len(sizes) + 1  # the most components a Psi can have
+    rows = [list(psi) + [(0, False, 0)] * (width - len(psi)) for psi in found]
+    values, mask_of = np.unique([[m for m, _, _ in row] for row in rows], return_inverse=True)
+    reversed_ = np.array([[r for _, r, _ in row] for row in rows], dtype=bool)
+    coef = np.array([[c for _, _, c in row] for row in rows], dtype=float)
+    return which, mask_of.reshape(len(rows), width), reversed_, coef, values.astype(np.int64)
+
+
+class LevelTables:
+    """The Psi tables of each (parameter group, Psi) and the G_S tables they are made of,
+    built when first needed and packed for one np.interp; `start` (subsets, keys) gives the
+    first position of the table each key reads for each input subset, -1 while unbuilt."""
+
+    def __init__(self, out_mf: Array, w_a: Array, w_m: Array, terms: tuple[Array, ...]) -> None:
+        self.mfs, self.w_a, self.w_m = out_mf, w_a, w_m
+        self.which, self.mask_of, self.reversed, self.coef, self.masks = terms
+        groups, n_psi, n_masks = len(out_mf), len(self.coef), len(self.masks)
+        self.n_local = self.which.shape[1]
+        self.start = np.full((len(self.which), groups * self.n_local), -1.0)
+        self.table = np.full((groups, n_psi), -1)
+        self.component = np.full((groups, n_masks), -1)
+        self.comp_xp = np.zeros((0, out_mf.shape[2] + 2))
+        self.comp_fp = np.zeros((0, out_mf.shape[2] + 2), dtype=complex)
+        self.xp, self.fp = np.zeros(0), np.zeros(0, dtype=complex)
+        self.count = 0
+
+    def build(self, keys: Array) -> None:
+        """Make the tables of new keys (group * n_local + local key) readable."""
+        group, local = np.divmod(keys, self.n_local)
+        psi = self.which[:, local]
+        owner = np.broadcast_to(group, psi.shape)
+        pairs = np.unique(owner * self.table.shape[1] + psi)
+        group_of, psi_of = np.divmod(pairs, self.table.shape[1])
+        new = self.table[group_of, psi_of] < 0
+        if new.any():
+            self._add(group_of[new], psi_of[new])
+        self.start[:, keys] = LEVEL_ORIGIN + self.table[owner, psi]
+
+    def _add(self, group: Array, psi: Array) -> None:
+        """Psi tables for (group, psi) pairs: each component read at the union of their
+        breakpoints in [0, 1/2].  Rows sit 2 UNITS apart while built (an exact shift), so a
+        table never depends on which others were built with it."""
+        number = self.count + np.arange(len(psi))
+        if number[-1] >= LEVEL_ORIGIN:
+            raise ValueError("partition centroid: too many level tables")
+        comp = self._components(np.broadcast_to(group[:, None], self.mask_of[psi].shape), psi)
+        flip, coef = self.reversed[psi], self.coef[psi]
+        rows = 2 * UNITS * np.arange(len(psi))
+        x = self.comp_xp[comp]  # (R, C, N + 2)
+        x = np.where(flip[..., None], UNITS - x, x)
+        ends = np.concatenate((rows, rows + HALF))
+        points = np.unique(np.concatenate(((x + rows[:, None, None])[x <= HALF], ends)))
+        row = (points // (2 * UNITS)).astype(np.intp)
+        level = points - rows[row]
+        value = np.zeros(len(points), dtype=complex)
+        for s in range(comp.shape[1]):  # components in a fixed order
+            at = np.where(flip[row, s], UNITS - level, level) + rows[row]
+            xp = (self.comp_xp[comp[:, s]] + rows[:, None]).ravel()
+            value += coef[row, s] * np.interp(at, xp, self.comp_fp[comp[:, s]].ravel())
+        self.xp = np.concatenate((self.xp, LEVEL_ORIGIN + number[row] + level / UNITS))
+        self.fp = np.concatenate((self.fp, value))
+        self.table[group, psi] = number
+        self.count += len(psi)
+
+    def _components(self, group: Array, psi: Array) -> Array:
+        """Rows of the G_S tables (R, C) of each Psi's components, made when missing."""
+        mask = self.mask_of[psi]
+        n_masks = self.component.shape[1]
+        owner, which = np.divmod(np.unique(group * n_masks + mask), n_masks)
+        fresh = self.component[owner, which] < 0
+        owner, which = owner[fresh], which[fresh]
+        if len(owner):
+            bits = self.masks[which]
+            cover = np.zeros((len(owner), self.mfs.shape[2]))
+            for k in range(self.mfs.shape[1]):
+                on = (bits >> k & 1).astype(bool)
+                cover[on] = np.maximum(cover[on], self.mfs[owner[on], k])
+            xp, fp = level_tables(cover, self.w_a, self.w_m)
+            self.component[owner, which] = len(self.comp_xp) + np.arange(len(owner))
+            self.comp_xp = np.vstack((self.comp_xp, xp))
+            self.comp_fp = np.vstack((self.comp_fp, fp))
+        return self.component[group, mask]
+
+
+def _groups(variables: Sequence[Variable]) -> tuple[Array, Array]:
+    """Each distinct set of MF parameters (all variables together): first items (G,), group of
+    each item (P,)."""
+    params = [np.concatenate([mf.params for mf in v.terms.values()], axis=1) for v in variables]
+    p = max(len(x) for x in params)
+    joint = np.hstack([np.broadcast_to(x, (p, x.shape[1])) for x in params])
+    _, first, group = np.unique(joint, axis=0, return_index=True, return_inverse=True)
+    return first, group.reshape(-1)
+
+
+def _input_tables(edges: Sequence[Array], width: float, n_local: int) -> tuple[Array, ...]:
+    """The first stage, packed: per group the code tables of both inputs (the first one's codes
+    plus the group's first key), then their level tables; and each table's start (G, 4)."""
+    groups, cells = edges[0].shape[0], 3 * (edges[1].shape[1] + 1) - 2
+    (pos0, code0, level0, keep0), (pos1, code1, level1, keep1) = (
+        _input_points(e, width, stride) for e, stride in zip(edges, (cells, 1), strict=True)
+    )
+    starts = ORIGIN + INPUT_SPAN * np.arange(groups * 4.0).reshape(groups, 4)
+    pos = [pos0 + starts[:, :1], pos1 + starts[:, 1:2], pos0 + starts[:, 2:3], pos1 + starts[:, 3:]]
+    code0 = code0 + n_local * np.arange(groups)[:, None]
+    keep = np.hstack((keep0, keep1, keep0, keep1))
+    xp, fp = np.hstack(pos)[keep], np.hstack((code0, code1, level0, level1))[keep]
+    return xp, fp, starts
+
+
+class PartitionCentroid:
+    """Crisp outputs (B,) of a two-input Mamdani system (centroid, min AND) whose inputs
+    partition one universe; `partition_centroid` builds one where it applies."""
+
+    def __init__(
+        self,
+        universe: tuple[float, float],
+        edges: Sequence[Array],
+        group: Array,
+        levels: LevelTables,
+        empty: tuple[float, float] | None,
+    ) -> None:
+        lo, hi = universe
+        scale = _scale(lo, hi)
+        self._universe, self._scaled = np.array([lo, hi]), np.array([0.0, (hi - lo) * scale])
+        if len(levels.mfs) * 4 >= 2**52 / INPUT_SPAN:
+            raise ValueError("partition centroid: too many parameter sets")
+        width = float(np.rint((hi - lo) * scale))
+        at = [np.rint((e - lo) * scale) for e in edges]
+        self._cell_xp, self._cell_fp, starts = _input_tables(at, width, levels.n_local)
+        self._start = starts[group][:, [0, 1, 2, 3, 2]].T  # (5, P), see __call__
+        self._levels = levels
+        self._lazy = len(levels.mfs) * len(levels.coef) > EAGER_TABLES
+        # few tables: all of them now, and no check per evaluation
+        self._build(np.arange(0 if self._lazy else levels.start.shape[1]))
+        self._empty = empty
+
+    def __call__(self, x: Sequence[Array]) -> Array:
+        """Crisp output (B,) for inputs x, two of (B,)."""
+        rows = interp([*x, *x, x[0]], self._universe, self._scaled, None, None)  # (5, B)
+        rows += self._start  # rounds to whole positions in each item's tables
+        rows = interp(rows, self._cell_xp, self._cell_fp, None, None)  # codes, levels, spare
+        keys = (rows[0] + rows[1]).astype(np.intp)  # whole numbers: exact
+        np.minimum(rows[2], rows[3], out=rows[4])
+        start = self._level_start.take(keys, 1, None, "clip")  # clip: NaN inputs give NaN
+        if self._lazy and start.min() < 0:
+            self._build(keys[start.min(axis=0) < 0])
+            start = self._level_start.take(keys, 1, None, "clip")
+        start += rows[2:]  # at l_1, l_2, min(l_1, l_2), rounded to whole levels
+        terms = interp_complex(start, self._level_xp, self._level_fp, None, None)
+        total = np.add.accumulate(terms, 0)[-1]  # left to right for every item
+        if self._empty is None:
+            return total.imag / total.real
+        return from_moments(total.real, total.imag, *self._empty)
+
+    def _build(self, keys: Array) -> None:
+        """Build the level tables of `keys` (NaN inputs have none) and keep their arrays."""
+        levels = self._levels
+        levels.build(np.unique(keys[(keys >= 0) & (keys < levels.start.shape[1])]))
+        self._level_start, self._level_xp, self._level_fp = levels.start, levels.xp, levels.fp
+
+
+def _scale(lo: float, hi: float) -> float:
+    """Positions per unit of the input universe: a power of 2, 2^34 to 2^35 over [lo, hi]."""
+    return float(2.0 ** (34 - np.floor(np.log2(hi - lo))))
+
+
+def partition_centroid(
+    inputs: Sequence[Variable],
+    output: Variable,
+    rules: RuleBase,
+    grid: Array,
+    weights: tuple[Array, Array],
+    empty: tuple[float, float],
+) -> PartitionCentroid | None:
+    """The partition path for a centroid system with the min AND, or None where it does not
+    apply: not two inputs, more than MAX_LABELS output labels, input universes that differ,
+    or labels that do not partition them.
+
+    `grid` is the output grid and `weights` its trapezoid weights (area, moment); `empty`
+    (width, default) is the empty-set rule of defuzz.from_moments, applied unless every
+    input combination has a rule (the strongest then fires at 1/2 or more).
+    """
+    if len(inputs) != 2 or len(output.labels) > MAX_LABELS:
+        return None
+    universe = (inputs[0].lo, inputs[0].hi)
+    edges = [e for e in (handovers(v) for v in inputs) if e is not None]
+    if (inputs[1].lo, inputs[1].hi) != universe or len(edges) != 2:
+        return None
+    first, group = _groups((*inputs, output))
+    per_group = [np.broadcast_to(e, (len(group), *e.shape[1:]))[first] for e in edges]
+    lo, scale = universe[0], _scale(*universe)
+    if any(np.any(np.diff(np.rint((e - lo) * scale)) < MIN_WIDTH) for e in per_group):
+        return None
+    sizes = (len(inputs[0].labels), len(inputs[1].labels))
+    table = np.full(sizes, -1, dtype=np.int64)
+    table[tuple(rules.antecedents.T)] = rules.consequents
+    out_mf = output.select(first).on_grid(grid)
+    mfs = np.broadcast_to(out_mf, (len(first), *out_mf.shape[1:]))
+    levels = LevelTables(mfs, *weights, _terms(sizes, table.tobytes()))
+    fires = (
+        bool(np.all(table >= 0)) and (np.minimum(mfs, 0.5) @ weights[0]).min() > EMPTY * empty[0]
+    )
+    return PartitionCentroid(universe, per_group, group, levels, None if fires else empty)
