@@ -5,10 +5,11 @@ with e = v_ref - v for the velocity FLC and e = wrap(theta_ref - theta) for the 
 (de/dt by backward difference, 0 on the first step; as in the PID sibling).  u_r = u_v + u_theta,
 u_l = u_v - u_theta, saturated at the robot's tau_max with the forward (braking) part first.
 
-Batch invariance: both FLCs use the toolkit's fast centroid with tables per distinct parameter
-set, so an episode's commands are bit-identical whatever else is in its batch (a PSO swarm
-evaluates its particles in one batch).  The two FLCs are evaluated as one of 2B items (same
-rule table, per-item MFs), built at the first reset and kept.
+Batch invariance: both FLCs use the toolkit's partition path (fapf_core.fuzzy.partition), with
+tables per distinct parameter set, so an episode's commands are bit-identical whatever else is
+in its batch (a PSO swarm evaluates its particles in one batch).  The two FLCs are evaluated as
+one of 2B items (same rule table, per-item MFs), built at the first reset and kept, with its
+tables (with many parameter sets, each when first needed): a few numpy calls per step.
 
 The 24 tunable parameters (our interpretation, paper-notes §6.2): per FLC the gains k_e, k_de,
 k_u and, for each of e, de, u, three numbers giving the label centres 0 < c1 < c2 < c3 <= 1:
@@ -122,7 +123,7 @@ class FuzzyController(Controller):
         return np.concatenate([getattr(self.p, f"{role}_k_{k}") for role in FLCS])  # (2B,)
 
     def reset(self, ctx: Context) -> None:
-        self.flc  # noqa: B018 (build now, not in the first control step)
+        self.flc.fast_path  # noqa: B018 (build it and its tables now, not in the first step)
         self.k_e, self.k_u = self._gains("e"), self._gains("u")
         self.k_de_per_dt = self._gains("de") / ctx.dt
         self.limit = ctx.spec.tau_max
@@ -130,25 +131,27 @@ class FuzzyController(Controller):
 
     def control(self, ref: Reference, obs: Observation) -> Command:
         error = self._error(ref.v, obs.velocity[:, 0], ref.theta, obs.pose[:, 2])
-        e, de = self._normalised(error, self.previous)
+        e, de = self._scaled(error, self.previous)
         self.previous = error
-        u = self.k_u * self.flc(e, de)
+        u = self.k_u * self.flc(e, de)  # the FLC saturates E and DE to its universe [-1, 1]
         return Command(mix_saturated(u[: self.batch], u[self.batch :], self.limit), "torque")
 
     def _error(self, v_ref: Array, v: Array, theta_ref: Array, theta: Array) -> Array:
         """(2B,): velocity errors, then heading errors."""
         return np.concatenate((v_ref - v, wrap(theta_ref - theta)))
 
+    def _scaled(self, error: Array, previous: Array | None) -> tuple[Array, Array]:
+        """k_e e and k_de de/dt, each (2B,), before saturation."""
+        if previous is None:
+            return self.k_e * error, np.zeros_like(error)
+        change = error - previous
+        change[self.batch :] = wrap(change[self.batch :])
+        return self.k_e * error, self.k_de_per_dt * change
+
     def _normalised(self, error: Array, previous: Array | None) -> tuple[Array, Array]:
         """The FLC inputs E = sat(k_e e), DE = sat(k_de de/dt), each (2B,)."""
-        if previous is None:
-            change = np.zeros_like(error)
-        else:
-            change = error - previous
-            change[self.batch :] = wrap(change[self.batch :])
-        e = np.minimum(np.maximum(self.k_e * error, -1.0), 1.0)
-        de = np.minimum(np.maximum(self.k_de_per_dt * change, -1.0), 1.0)
-        return e, de
+        e, de = self._scaled(error, previous)
+        return np.clip(e, -1.0, 1.0), np.clip(de, -1.0, 1.0)
 
     def inputs_at(self, trajectory: dict[str, Array], step: int) -> dict[str, tuple[Array, Array]]:
         """The (E, DE) each FLC saw at `step` of a recorded episode run with this controller."""
