@@ -1,10 +1,11 @@
 """Benchmark one 49-rule FLC (centroid) against scikit-fuzzy 0.5 on the same inputs.
 
-Prints a Markdown table: batched (B = 4096; fast centroid with shared MFs and with 64 parameter
-sets as a PSO swarm would give, and the grid path), one at a time (B = 1 calls in a loop; the
-same fast path, so an item gives bit-identically what it gives in any batch), and scikit-fuzzy
-(scalar compute, and its array input), plus the largest difference between ours and
-scikit-fuzzy and the time to build the fast tables of 64 parameter sets.
+Prints a Markdown table: batched (B = 4096; the partition path with shared MFs and with 64
+parameter sets as a PSO swarm would give, the tables path and the grid path), one at a time
+(B = 1 calls in a loop; the same paths, so an item gives bit-identically what it gives in any
+batch), and scikit-fuzzy (scalar compute, and its array input), plus the largest difference
+between ours and scikit-fuzzy and the time to build the FLC of 64 parameter sets with its
+tables.
 Run: .venv/bin/python bench/bench_fuzzy.py
 """
 
@@ -73,17 +74,31 @@ def main() -> None:
     flc(e, de)  # build the lazily made tables once
     build = _best(lambda: pd_flc(*swarm, resolution=RESOLUTION)(e, de), 1)
     per_item(e, de)
+    flc(e, de, path="tables")
     rows = [
-        ("fapf, batched B=4096, shared MFs (fast path)", _best(lambda: flc(e, de)) / big),
+        ("fapf, batched B=4096, shared MFs (partition path)", _best(lambda: flc(e, de)) / big),
         (
-            "fapf, batched B=4096, 64 parameter sets (fast path)",
+            "fapf, batched B=4096, 64 parameter sets (partition path)",
             _best(lambda: per_item(e, de)) / big,
+        ),
+        (
+            "fapf, batched B=4096, shared MFs (tables path)",
+            _best(lambda: flc(e, de, path="tables")) / big,
         ),
         ("fapf, batched B=4096, grid path", _best(lambda: flc(e, de, path="general")) / big),
     ]
     one = [(np.array([a]), np.array([b])) for a, b in zip(e[:2000], de[:2000], strict=True)]
     rows.append(
-        ("fapf, one at a time (B=1 calls)", _best(lambda: [flc(a, b) for a, b in one]) / 2000)
+        (
+            "fapf, one at a time (B=1 calls, partition path)",
+            _best(lambda: [flc(a, b) for a, b in one]) / 2000,
+        )
+    )
+    rows.append(
+        (
+            "fapf, one at a time (B=1 calls, tables path)",
+            _best(lambda: [flc(a, b, path="tables") for a, b in one], 3) / 2000,
+        )
     )
     sim, n_sk = _skfuzzy(), 100
 
