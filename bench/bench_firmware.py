@@ -1,5 +1,10 @@
 """Firmware benchmark on the emulated ATmega2560 (16 MHz): cycles per control step from simavr's
-cycle counter (the time pin D13 is high), and flash/RAM headroom of the ELF. Prints Markdown.
+cycle counter, and flash/RAM headroom of the ELF. Prints Markdown.
+
+Two figures per onboard scenario: the navigation step the issue sets the 32,000-cycle target for,
+`nav_step` (modified APF + fuzzy avoidance + both FLCs + the wheel mix, timed by the harness from
+its entry to its return), and the whole control period's work (the time pin D13 is high: reading
+the encoders, odometry, the navigation step, the motors and the telemetry frame).
 
 Scenarios: host mode (wheel commands); onboard mode (FAPF-FC) with obstacles close enough for the
 avoidance layer to take over; onboard mode in APF mode, five obstacles within d0 but past the
@@ -20,7 +25,7 @@ from pathlib import Path
 FIRMWARE = Path(__file__).resolve().parents[1] / "firmware"
 sys.path.insert(0, str(FIRMWARE / "sim"))
 
-from emulated import F_CPU, EmulatedBoard, distance_to_mv  # noqa: E402
+from emulated import F_CPU, EmulatedBoard, distance_to_mv, function_address  # noqa: E402
 from fapf_plugins.robots import serial_link as sl  # noqa: E402
 
 FLASH, SRAM = 248 * 1024, 8 * 1024  # Mega 2560 without the 8 KB bootloader section
@@ -53,16 +58,20 @@ SCENARIOS: dict[str, tuple[sl.Mode, tuple[float, ...], dict[str, float]]] = {
 }
 
 
+Cycles = tuple[int, int, int]  # steps measured, cycles of the last one, worst
+
+
 def control_steps(
     harness: Path,
     elf: Path,
     seconds: float,
     scenario: tuple[sl.Mode, tuple[float, ...], dict[str, float]],
-) -> tuple[int, int, int]:
+) -> tuple[Cycles, Cycles]:
     """Drive with moving wheels and obstacles in view (host mode: wheel commands; onboard mode:
-    FAPF-FC, heartbeats); return (steps, last, worst)."""
+    FAPF-FC, heartbeats); return the D13 control steps and the nav_step calls."""
     mode, distances, params = scenario
     with EmulatedBoard(harness, elf) as board:
+        board.watch(function_address(elf, "nav_step"))
         board.boot()
         for ch, d in enumerate(distances):
             board.set_adc(ch, distance_to_mv(d))
@@ -73,6 +82,7 @@ def control_steps(
         board.send(sl.Msg.START, sl.start(mode))
         board.run_ms(100)  # past the first step (its FLC tables are built at START)
         count0, _, _ = board.step_cycles()
+        calls0, _, _ = board.call_cycles()
         for _ in range(int(seconds * 10)):
             if mode == sl.Mode.HOST:
                 board.send(sl.Msg.WHEEL_COMMAND, sl.wheel_command(0.6, 0.4))
@@ -81,8 +91,9 @@ def control_steps(
             board.encoder_counts(15, 10)
             board.run_ms(100)
         count, last, worst = board.step_cycles()
+        calls, call_last, call_worst = board.call_cycles()
         assert board.telemetry().mode == mode, "the board left the mode (watchdog?)"
-    return count - count0, last, worst
+    return (count - count0, last, worst), (calls - calls0, call_last, call_worst)
 
 
 def main() -> None:
@@ -101,13 +112,17 @@ def main() -> None:
     period = 50 * F_CPU // 1000
     print("| firmware on the emulated ATmega2560 (16 MHz) | value |")
     print("|---|---|")
-    for name, (steps, last, worst) in runs.items():
-        print(f"| {name}: control steps measured | {steps} in {args.seconds:g} s emulated |")
-        print(f"| {name}: cycles per control step (last) | {last} |")
-        print(
-            f"| {name}: cycles per control step (worst) | {worst} "
-            f"({worst / F_CPU * 1e3:.2f} ms, {100 * worst / period:.1f} % of the 50 ms period) |"
-        )
+    for name, (steps, nav) in runs.items():
+        rows = [("control period's work (D13 high)", steps)]
+        if nav[0]:
+            rows.insert(0, ("navigation step (nav_step; target <= 32,000)", nav))
+        for label, (count, last, worst) in rows:
+            print(f"| {name}, {label}: measured | {count} in {args.seconds:g} s emulated |")
+            print(f"| {name}, {label}: cycles (last) | {last} |")
+            print(
+                f"| {name}, {label}: cycles (worst) | {worst} ({worst / F_CPU * 1e3:.2f} ms, "
+                f"{100 * worst / period:.1f} % of the 50 ms period) |"
+            )
     print(
         f"| flash | {flash} B of {FLASH} B ({100 * flash / FLASH:.1f} %), "
         f"headroom {FLASH - flash} B |"

@@ -46,6 +46,12 @@ def distance_to_mv(metres: float) -> int:
     raise AssertionError("unreachable: mm is clipped to the curve")
 
 
+def function_address(elf: Path, name: str) -> int:
+    """Flash byte address of a function of the ELF (for `Harness.watch`)."""
+    text = subprocess.run(["avr-nm", str(elf)], capture_output=True, text=True, check=True).stdout
+    return next(int(f[0], 16) for f in (ln.split() for ln in text.splitlines()) if f[-1] == name)
+
+
 @dataclass(frozen=True)
 class Received:
     cycle: int  # emulated cycle of the run after which the frame had arrived
@@ -107,6 +113,15 @@ class Harness:
     def step_cycles(self) -> tuple[int, int, int]:
         """Control steps so far, cycles of the last one, and the maximum."""
         _, count, last, worst = self._command("step").split()
+        return int(count), int(last), int(worst)
+
+    def watch(self, address: int) -> None:
+        """Time every call of the function at this flash byte address (see `call_cycles`)."""
+        self._expect_ok(f"watch {address:x}")
+
+    def call_cycles(self) -> tuple[int, int, int]:
+        """Calls of the watched function so far, cycles of the last one, and the maximum."""
+        _, count, last, worst = self._command("call").split()
         return int(count), int(last), int(worst)
 
     def _expect_ok(self, line: str) -> None:

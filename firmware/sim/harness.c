@@ -11,6 +11,9 @@
  *   enc R L     encoder counts (signed) the right and left wheels turn during the next run -> "ok"
  *   motor       -> "motor <right> <left>": signed PWM -255..255 read from the timer and port registers
  *   step        -> "step <count> <cycles of the last control step> <max cycles>" (D13 high time)
+ *   watch ADDR  time the calls of the function at flash byte address ADDR (hex, from avr-nm): from
+ *               its first instruction until the stack pointer is back above its return address -> "ok"
+ *   call        -> "call <count> <cycles of the last call> <max cycles>" of the watched function
  *   cycle       -> "cycle <n>"
  *   quit
  *
@@ -63,6 +66,10 @@ static unsigned long uart_out; /* bytes the board sent */
 static long pending_edges[2];
 static avr_cycle_count_t step_start, step_last, step_max;
 static unsigned long step_count;
+static uint32_t watch_pc;  /* byte address of the watched function, 0: none */
+static uint16_t call_sp;   /* stack pointer at its entry (return address pushed), 0: not in it */
+static avr_cycle_count_t call_start, call_last, call_max;
+static unsigned long call_count;
 
 static void on_uart_delivered(avr_irq_t *irq, uint32_t value, void *param)
 {
@@ -129,6 +136,22 @@ static int deliver_uart_input(void)
     return 0;
 }
 
+/* After each instruction: entering the watched function, or returning from it (the return pops
+   the address its call pushed, so the stack pointer rises above its value at entry). */
+static void watch_calls(void)
+{
+    uint16_t sp = avr->data[R_SPL] | avr->data[R_SPH] << 8;
+    if (!call_sp && avr->pc == watch_pc) {
+        call_sp = sp;
+        call_start = avr->cycle;
+    } else if (call_sp && sp > call_sp) {
+        call_sp = 0;
+        call_last = avr->cycle - call_start;
+        call_max = call_last > call_max ? call_last : call_max;
+        call_count++;
+    }
+}
+
 static int run(avr_cycle_count_t n)
 {
     avr_cycle_count_t start = avr->cycle, end = start + n, next[2], spacing[2];
@@ -146,6 +169,8 @@ static int run(avr_cycle_count_t n)
         int state = avr_run(avr);
         if (state == cpu_Done || state == cpu_Crashed)
             return -1;
+        if (watch_pc)
+            watch_calls();
     }
     return 0;
 }
@@ -171,6 +196,7 @@ static void serve(void)
         unsigned long k;
         int ch, mv;
         long r, l;
+        unsigned int address;
         if (sscanf(line, "run %llu %lu", &n, &k) == 2) {
             uart_in_expected += k;
             if (deliver_uart_input() < 0)
@@ -195,6 +221,12 @@ static void serve(void)
         } else if (strncmp(line, "step", 4) == 0) {
             printf("step %lu %llu %llu\n", step_count, (unsigned long long)step_last,
                    (unsigned long long)step_max);
+        } else if (sscanf(line, "watch %x", &address) == 1 && address) {
+            watch_pc = address;
+            printf("ok\n");
+        } else if (strncmp(line, "call", 4) == 0) {
+            printf("call %lu %llu %llu\n", call_count, (unsigned long long)call_last,
+                   (unsigned long long)call_max);
         } else if (strncmp(line, "cycle", 5) == 0) {
             printf("cycle %llu\n", (unsigned long long)avr->cycle);
         } else if (strncmp(line, "quit", 4) == 0) {

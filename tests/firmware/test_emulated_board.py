@@ -172,3 +172,23 @@ def test_lockstep_is_deterministic(harness, elf):
             return b.received
 
     assert session() == session()
+
+
+def test_the_navigation_step_is_timed_inside_each_control_step(harness, elf):
+    """The harness's call timer, which bench/bench_firmware.py reads: on board, one nav_step
+    call per control step, each shorter than the D13 step around it."""
+    from emulated import EmulatedBoard, function_address
+
+    with EmulatedBoard(harness, elf) as board:
+        board.watch(function_address(elf, "nav_step"))
+        board.boot()
+        board.send(sl.Msg.HELLO)
+        board.send(sl.Msg.SET_GOAL, sl.set_goal(3.0, 1.0))
+        board.send(sl.Msg.START, sl.start(sl.Mode.ONBOARD))
+        for _ in range(6):
+            board.send(sl.Msg.HEARTBEAT)
+            board.run_ms(100)
+        steps, step_last, _ = board.step_cycles()
+        calls, call_last, _ = board.call_cycles()
+    assert calls == steps >= 5  # the control steps of the session (50 ms periods)
+    assert 0 < call_last < step_last
