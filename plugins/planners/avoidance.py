@@ -79,9 +79,9 @@ def _system(table: str, output: Variable) -> Mamdani:
 class Avoidance:
     """The risk, turn and speed systems, evaluated on normalised distances (B,).
 
-    Evaluated on the toolkit's tables path, bit-identical to what the shipped parameters were
-    tuned and checked with: the partition path is faster but differs in the last bits, which
-    the closed loop amplifies into other trajectories."""
+    Evaluated on the toolkit's partition path (exact to about 1e-9, batch-invariant): the
+    closed loop is chaotic, so a change of that size can move a single run's outcome; compare
+    rates over seeds (the shipped parameters were re-checked on it: tests/test_tune.py)."""
 
     def __init__(self) -> None:
         turn = _labels(
@@ -102,10 +102,10 @@ class Avoidance:
 
     def risk(self, front: np.ndarray, nearer: np.ndarray) -> np.ndarray:
         """Collision risk in [0, 1]."""
-        return np.clip(self.risk_system(front, nearer, path="tables"), 0.0, 1.0)
+        return np.clip(self.risk_system(front, nearer, path="fast"), 0.0, 1.0)
 
     def follow(self, front: np.ndarray, followed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Turn away from the followed obstacle (rad, -pi/8 .. pi/2) and speed factor (0 .. 1)."""
-        turn = np.clip(self.turn_system(front, followed, path="tables"), -np.pi / 8, np.pi / 2)
-        speed = np.clip(self.speed_system(front, followed, path="tables"), 0.0, 1.0)
+        turn = np.clip(self.turn_system(front, followed, path="fast"), -np.pi / 8, np.pi / 2)
+        speed = np.clip(self.speed_system(front, followed, path="fast"), 0.0, 1.0)
         return turn, speed
