@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-import fapf_core.objective as objective_module
+import fapf_core.build as build_module
 from fapf_core.registry import get_registry
 from fapf_core.study.executor import open_executor
 from fapf_core.tune import tune
@@ -62,8 +62,8 @@ def instrumented(planner: str, controller: str, optimizer: str) -> Iterator[None
         (reg.get("controller", controller), "control", "controller control"),
         (reg.get("optimizer", optimizer), "ask", "optimiser ask"),
         (reg.get("optimizer", optimizer), "tell", "optimiser tell"),
-        (objective_module, "run_episode", "rollout (run_episode)"),
-        (objective_module, "make", "plugin construction"),
+        (build_module, "run_episode", "rollout (run_episode)"),
+        (build_module, "make", "plugin construction"),
     ]
     saved = [(owner, name, getattr(owner, name)) for owner, name, _ in targets]
     for owner, name, label in targets:

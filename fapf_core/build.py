@@ -1,4 +1,5 @@
-"""Build plugins by name from parameter mappings, and parse `name=value` overrides."""
+"""Build plugins by name from parameter mappings (and run a batch of them), and parse
+`name=value` overrides."""
 
 from __future__ import annotations
 
@@ -7,8 +8,10 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from .episode import EpisodeResult, LoopSettings, run_episode
 from .errors import ConfigError, did_you_mean
 from .registry import get_registry
+from .scenario import Scenario
 from .tomlio import read_toml
 
 ROLES = ("robot", "planner", "controller")
@@ -76,3 +79,21 @@ def make(
     """Instantiate plugin `name` of `kind` with one or B parameter mappings."""
     cls = get_registry().get(kind, name)
     return cls(params, seed=seed)
+
+
+def rollout(
+    scenario: Scenario,
+    plugins: Mapping[str, str],
+    params: Mapping[str, Sequence[Mapping[str, Any]]],
+    seeds: Sequence[int],
+    settings: LoopSettings,
+) -> EpisodeResult:
+    """Make each role's plugin (`plugins`: role -> name) for a batch, one parameter mapping and
+    seed per episode, run the batch and release the robot."""
+    robot, planner, controller = (
+        make(role, plugins[role], list(params[role]), seed=list(seeds)) for role in ROLES
+    )
+    try:
+        return run_episode(scenario, robot, planner, controller, settings)
+    finally:
+        robot.close()

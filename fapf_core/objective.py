@@ -30,8 +30,8 @@ from typing import Any
 
 import numpy as np
 
-from .build import make
-from .episode import LoopSettings, run_episode
+from .build import rollout
+from .episode import LoopSettings
 from .errors import ConfigError, did_you_mean
 from .params import ParamSpec
 from .scenario import Scenario
@@ -129,12 +129,7 @@ class Rollout:
 
 def run_rollout(task: Rollout) -> tuple[int, dict[str, Array]]:
     """Run one rollout: (its index, its metric columns, each (B,))."""
-    robot, planner, controller = (
-        make(role, task.plugins[role], task.params[role], seed=task.seeds)
-        for role in ("robot", "planner", "controller")
-    )
-    metrics = run_episode(task.scenario, robot, planner, controller, task.settings).metrics
-    robot.close()
+    metrics = rollout(task.scenario, task.plugins, task.params, task.seeds, task.settings).metrics
     return task.index, {k: np.asarray(v) for k, v in metrics.items()}
 
 

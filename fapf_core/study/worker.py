@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..build import make
-from ..episode import EpisodeResult, LoopSettings, run_episode
+from ..build import ROLES, rollout
+from ..episode import EpisodeResult, LoopSettings
 from .trial import Trial
 
 
@@ -72,17 +72,14 @@ Tables = tuple[pd.DataFrame | None, pd.DataFrame | None]
 
 
 def _rollout(task: BatchTask, trials: tuple[Trial, ...]) -> tuple[list[dict], Tables]:
-    seeds = [t.seed for t in trials]
     first = trials[0]
-    plugins = {
-        role: make(role, first.plugins[role], [t.params[role] for t in trials], seed=seeds)
-        for role in ("robot", "planner", "controller")
-    }
-    settings = LoopSettings(**task.loop, record=task.record)
-    result = run_episode(
-        first.scenario, plugins["robot"], plugins["planner"], plugins["controller"], settings
+    result = rollout(
+        first.scenario,
+        first.plugins,
+        {role: [t.params[role] for t in trials] for role in ROLES},
+        [t.seed for t in trials],
+        LoopSettings(**task.loop, record=task.record),
     )
-    plugins["robot"].close()
     metrics = result.metrics_frame().drop(columns="episode").to_dict("records")
     rows = [{**m, "status": "ok"} for m in metrics]
     return [_plain(r) for r in rows], episode_tables(result, trials, task)
