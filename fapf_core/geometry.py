@@ -9,6 +9,9 @@ first, so that reductions over the circles run along the long batch axis.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass
+
 import numpy as np
 
 Array = np.ndarray
@@ -124,15 +127,45 @@ def _clearance(gaps: tuple[Array, Array, Array], points: Array, segments: Array)
     return clear
 
 
-def point_in_polygons(points: Array, polygons: list[Array]) -> Array:
-    """Whether each point (B, 2) lies inside any of the polygons (even-odd rule): (B,) bool."""
-    inside = np.zeros(len(points), dtype=bool)
-    x, y = points[:, 0:1], points[:, 1:2]
-    for poly in polygons:
-        x1, y1 = poly[:, 0], poly[:, 1]
-        x2, y2 = np.roll(x1, -1), np.roll(y1, -1)
-        crosses = (y1 > y) != (y2 > y)
+def polygon_edges(polygon: Array) -> Array:
+    """The edges (V, 4) of a closed polygon given by its vertices (V, 2) in order."""
+    return np.hstack((polygon, np.roll(polygon, -1, axis=0)))
+
+
+@dataclass(frozen=True)
+class PolygonSet:
+    """Closed polygons prepared for batched inside tests: bounding boxes and NaN-padded edges."""
+
+    boxes: Array  # (P, 4) xmin, ymin, xmax, ymax
+    edges: Array  # (P, L, 4) x1, y1, x2, y2 of each polygon's edges, NaN padded
+
+    @classmethod
+    def of(cls, polygons: Sequence[Array]) -> PolygonSet:
+        """Prepare polygons given as vertex arrays (V, 2), in order, closed implicitly."""
+        width = max((len(p) for p in polygons), default=0)
+        edges = np.full((len(polygons), width, 4), np.nan)
+        for i, poly in enumerate(polygons):
+            edges[i, : len(poly)] = polygon_edges(poly)
+        boxes = np.array([[*p.min(axis=0), *p.max(axis=0)] for p in polygons]).reshape(-1, 4)
+        return cls(boxes, edges)
+
+    def contains(self, points: Array) -> Array:
+        """Whether each point (B, 2) lies inside any polygon (even-odd rule): (B,) bool.
+
+        Only the (point, polygon) pairs within the polygon's bounding box run the edge test,
+        so a robot among many obstacles costs a few calls, not a few per obstacle.
+        """
+        inside = np.zeros(len(points), dtype=bool)
+        x, y, box = points[:, 0:1], points[:, 1:2], self.boxes
+        near = (x >= box[:, 0]) & (x <= box[:, 2]) & (y >= box[:, 1]) & (y <= box[:, 3])
+        point, polygon = np.nonzero(near)
+        if len(point) == 0:
+            return inside
+        x1, y1, x2, y2 = np.moveaxis(self.edges[polygon], -1, 0)  # (K, L) each
+        px, py = x[point], y[point]  # (K, 1)
+        crosses = (y1 > py) != (y2 > py)  # NaN padding never crosses
         with np.errstate(divide="ignore", invalid="ignore"):
-            xs = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
-        inside |= (np.sum(crosses & (x < xs), axis=1) % 2) == 1
-    return inside
+            xs = x1 + (py - y1) * (x2 - x1) / (y2 - y1)
+        odd = (np.sum(crosses & (px < xs), axis=1) % 2) == 1
+        np.logical_or.at(inside, point, odd)
+        return inside

@@ -20,10 +20,6 @@ def _path(motion: Motion, start: Array, bounds: Array, horizon: float) -> Path:
     return random_walk_path(start, motion.speed, motion.turn_std, box, motion.seed, horizon)
 
 
-def _edges(polygon: Array) -> Array:
-    return np.hstack((polygon, np.roll(polygon, -1, axis=0)))
-
-
 @dataclass
 class World:
     """Everything a robot can bump into, and where the goal is, at any time t."""
@@ -36,6 +32,10 @@ class World:
     movers: list[tuple[float, Path]] = field(default_factory=list)
     goal_path: Path | None = None
     goal_fixed: Array = field(default_factory=lambda: np.zeros(2))
+    inside: geometry.PolygonSet = field(init=False, repr=False)  # the polygons, for inside tests
+
+    def __post_init__(self) -> None:
+        self.inside = geometry.PolygonSet.of(self.polygons)
 
     @classmethod
     def from_scenario(cls, sc: Scenario) -> World:
@@ -53,7 +53,7 @@ class World:
             polygons.extend(grid_boxes(sc.grid))
         for poly in polygons:
             groups.append(list(range(len(segments), len(segments) + len(poly))))
-            segments.extend(_edges(poly).tolist())
+            segments.extend(geometry.polygon_edges(poly).tolist())
         width = max((len(g) for g in groups), default=0)
         padded = np.full((len(groups), width), -1, dtype=int)
         for i, g in enumerate(groups):
@@ -112,7 +112,7 @@ class World:
     def _inside_negative(self, points: Array, d: Array) -> Array:
         """Make the clearance of points inside a polygon negative."""
         if self.polygons:
-            d = np.where(geometry.point_in_polygons(points, self.polygons), -np.abs(d), d)
+            d = np.where(self.inside.contains(points), -np.abs(d), d)
         return d
 
     def nearest_obstacles(self, points: Array, t: float) -> tuple[Array, Array]:

@@ -66,3 +66,21 @@ def test_world_clearance_and_nearest_point_per_obstacle():
     dist, nearest = world.nearest_obstacles(points[:1], 0.0)
     assert dist.shape == (1, 2)
     assert np.allclose(nearest[0, 0], [2.0, 0.0]) and np.allclose(nearest[0, 1], [0.0, 2.0])
+
+
+def test_inside_polygons_agrees_with_matplotlib_on_concave_and_overlapping_shapes():
+    from matplotlib.path import Path
+
+    polygons = [
+        np.array([[0, 0], [4, 0], [4, 4], [3, 4], [3, 1], [1, 1], [1, 4], [0, 4]], float),  # a U
+        np.array([[2, 2], [6, 2], [6, 5], [2, 5]], float),  # overlaps the U's right arm
+        np.array([[-3, -3], [-1, -3], [-2, -1]], float),
+    ]
+    points = np.random.default_rng(3).uniform(-4, 7, (4000, 2))
+    expected = np.zeros(len(points), bool)
+    for poly in polygons:
+        expected |= Path(poly).contains_points(points)
+    inside = geometry.PolygonSet.of(polygons).contains(points)
+    assert inside.sum() > 500  # the sample does reach inside
+    assert np.array_equal(inside, expected)
+    assert not geometry.PolygonSet.of([]).contains(points).any()
