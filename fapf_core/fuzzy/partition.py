@@ -28,7 +28,7 @@ positions lie in [2^22, 2^23), where it steps by 2^-30: adding a table's start b
 (inputs to 2^-34 of the universe or finer, levels to 2^-30) and shifts exactly, so interpolation
 sees the same differences wherever a table sits.  Everything that does not depend on the inputs
 is made when the system is built: the input tables, and the Psi tables too unless there are
-many parameter groups (then each is made the first time an item needs it).
+many parameter groups (then a group's are made the first time one of its items needs one).
 
 Batch invariance: an item's result depends only on its own inputs and parameters (elementwise
 arithmetic, exact min, additions in a fixed order), never on what else is in the batch.  A NaN
@@ -317,9 +317,12 @@ class PartitionCentroid:
         return from_moments(total.real, total.imag, *self._empty)
 
     def _build(self, keys: Array) -> None:
-        """Build the level tables of `keys` (NaN inputs have none) and keep their arrays."""
+        """Build the level tables of every key of the parameter groups of `keys` (NaN inputs
+        have none) and keep their arrays.  A whole group at a time: an episode soon visits most
+        of a group's keys, and one build of many tables costs far less than many of few."""
         levels = self._levels
-        levels.build(np.unique(keys[(keys >= 0) & (keys < levels.start.shape[1])]))
+        groups = np.unique(keys[(keys >= 0) & (keys < levels.start.shape[1])] // levels.n_local)
+        levels.build((groups[:, None] * levels.n_local + np.arange(levels.n_local)).ravel())
         self._level_start, self._level_xp, self._level_fp = levels.start, levels.xp, levels.fp
 
 
