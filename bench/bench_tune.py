@@ -7,10 +7,11 @@ are wrapped with timers (about 1 us per call, well under 1 % here) to show where
 robot sensing and stepping, planner, controller, the rest of the loop (metrics, stall and end
 checks), plugin construction and reset, and the optimiser's ask/tell.  Then the same tuning
 again with its rollouts on a process pool (`fapf tune --executor pool`), which must find the
-same point.
+same point, and once more with adaptive capping (`fapf tune --cap 1.5`): its best point is
+scored again without the cap, to show what the speed costs in the result.
 
     .venv/bin/python bench/bench_tune.py [--iterations 50] [--swarm 30] [--scenario ushape]
-                                         [--workers 2]
+                                         [--workers 2] [--cap 1.5]
 
 Prints Markdown tables.  Fewer iterations give a quicker, rougher figure (per iteration times
 are reported too).
@@ -30,9 +31,13 @@ from typing import Any
 import numpy as np
 
 import fapf_core.build as build_module
+from fapf_core.objective import Objective
 from fapf_core.registry import get_registry
+from fapf_core.scenario import load_scenario
 from fapf_core.study.executor import open_executor
-from fapf_core.tune import tune
+from fapf_core.tune import resolve_plugins, search_space, tune
+
+PLUGINS = {"planner": "fapf", "controller": "fuzzy"}
 
 TIMES: dict[str, float] = defaultdict(float)
 CALLS: dict[str, int] = defaultdict(int)
@@ -81,35 +86,53 @@ def main() -> None:
     ap.add_argument("--swarm", type=int, default=30)
     ap.add_argument("--scenario", default="ushape")
     ap.add_argument("--workers", type=int, default=2, help="pool workers (1: skip that run)")
+    ap.add_argument("--cap", type=float, default=1.5, help="capping factor (0: skip that run)")
     args = ap.parse_args()
     with instrumented("fapf", "fuzzy", "pso"):
         result, wall = _tune(args)
     _report(args, result, wall)
+    print("\n| the same tuning | wall time | speed-up | best point | its fitness |")
+    print("|---|---|---|---|---|")
+    print(f"| in this process | {wall:.1f} s | 1.00x | | {result.best['fitness']:.4f} |")
     if args.workers > 1:
         with open_executor("pool", args.workers, None) as pool:
             pooled, pool_wall = _tune(args, pool)
-        same = np.array_equal(pooled.optimum.x, result.optimum.x)
-        print("\n| the same tuning | wall time | speed-up | same best point |\n|---|---|---|---|")
-        print(f"| in this process | {wall:.1f} s | 1.00x | |")
+        same = "the same" if np.array_equal(pooled.optimum.x, result.optimum.x) else "DIFFERENT"
         print(
             f"| process pool ({args.workers} workers) | {pool_wall:.1f} s | "
-            f"{wall / pool_wall:.2f}x | {'yes' if same else 'NO'} |"
+            f"{wall / pool_wall:.2f}x | {same} | {pooled.best['fitness']:.4f} |"
+        )
+    if args.cap:
+        capped, cap_wall = _tune(args, cap=args.cap)
+        print(
+            f"| capped at {args.cap:g}x the fastest arrival | {cap_wall:.1f} s | "
+            f"{wall / cap_wall:.2f}x | its own | {_uncapped(args, capped.optimum.x):.4f} "
+            "(scored again without the cap) |"
         )
 
 
-def _tune(args: argparse.Namespace, executor: Any = None) -> tuple[Any, float]:
+def _tune(args: argparse.Namespace, executor: Any = None, cap: float | None = None) -> Any:
     start = time.perf_counter()
     result = tune(
         [args.scenario],
-        {"planner": "fapf", "controller": "fuzzy"},
+        PLUGINS,
         names=["controller"],
         seeds=[0],
         settings={"swarm_size": args.swarm},
         iterations=args.iterations,
         progress=True,
         executor=executor,
+        cap=cap,
     )
     return result, time.perf_counter() - start
+
+
+def _uncapped(args: argparse.Namespace, x: np.ndarray) -> float:
+    """The fitness of point x with no cap (the same objective the uncapped tuning used)."""
+    plugins = resolve_plugins(PLUGINS)
+    space = search_space(plugins, {}, ["controller"])
+    objective = Objective([load_scenario(args.scenario)], plugins, {}, space, seeds=[0])
+    return float(objective(x[None, :])[0])
 
 
 def _report(args: argparse.Namespace, result: Any, wall: float) -> None:

@@ -40,6 +40,7 @@ class LoopSettings:
     stall_progress: float = 0.25  # m of goal-distance improvement that counts as headway
     stall_radius: float = 1.0  # m moved from the last headway point that counts as headway
     record: bool = True  # keep the per-step trajectory
+    max_time: float | None = None  # s; end every episode by then (None: the scenario's limit)
 
 
 @dataclass
@@ -140,7 +141,8 @@ def run_episode(
     )
     lo, hi = world.bounds[:2], world.bounds[2:]
     record: dict[str, list[Array]] = {}
-    steps = int(round(scenario.time_limit / s.dt))
+    limit = scenario.time_limit if s.max_time is None else min(scenario.time_limit, s.max_time)
+    steps = max(1, int(round(limit / s.dt)))
     for k in range(steps):
         obs = robot.sense()
         ref = planner.plan(obs)

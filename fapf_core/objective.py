@@ -14,6 +14,14 @@ Conditions (robust tuning): fixed parameters can take several values, e.g. the p
 50 kg of the paper's Table 5; every combination is a condition, and a point's fitness is the
 mean over scenarios x conditions x seeds.
 
+Adaptive capping (`cap`, off by default; after Hutter et al.'s ParamILS, 2009): once every
+case (condition x seed) of a scenario has reached the goal, its episodes stop at `cap` times the
+slowest case's fastest time so far, and an episode stopped there counts as a timeout.  The
+batch of a swarm lasts as long as its slowest episode, so a few hopeless points no longer make
+every iteration run to the scenario's time limit.  The price: a point slower than the cap is
+scored as a failure although it might have arrived later.  An episode that ends within the cap
+is the same as without it (the world's movers do not depend on the time limit).
+
 Batching: N points x C conditions x S seeds run as one rollout of B = N C S episodes per
 scenario (item (i C + c) S + s is point i in condition c with seed s), or, on an executor with
 W workers, as W rollouts of consecutive points each.  Episodes are bit-identical whatever else
@@ -25,7 +33,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -162,9 +170,12 @@ class Objective:
         weights: Mapping[str, float] | None = None,
         settings: LoopSettings | None = None,
         executor: Executor | None = None,
+        cap: float | None = None,
     ) -> None:
         if not scenarios or not seeds or not conditions:
             raise ValueError("the objective needs at least one scenario, condition and seed")
+        if cap is not None and not cap >= 1.0:
+            raise ConfigError("cap", str(cap), "expected a factor >= 1 (e.g. 2) or none")
         self.scenarios, self.plugins, self.space = list(scenarios), dict(plugins), space
         self.base = {role: dict(base.get(role, {})) for role in plugins}
         self.conditions = list(conditions)
@@ -172,6 +183,9 @@ class Objective:
         self.weights = parse_weights(weights, source="weights")
         self.settings = settings or LoopSettings(record=False)
         self.executor = executor
+        self.cap = cap
+        # per scenario, the fastest time each case (condition x seed) reached the goal in
+        self.fastest = np.full((len(self.scenarios), self.runs_per_point), np.inf)
 
     @property
     def runs_per_point(self) -> int:
@@ -198,14 +212,26 @@ class Objective:
         seeds = self.seeds * (len(points) * len(self.conditions))
         groups = [g for g in np.array_split(np.arange(len(points)), chunks) if len(g)]
         tasks: list[Rollout] = []
-        for scenario in self.scenarios:
+        for scenario, settings in zip(self.scenarios, self.loop_settings(), strict=True):
             for group in groups:
                 cut = slice(int(group[0]) * per, (int(group[-1]) + 1) * per)
                 rows = {role: values[cut] for role, values in params.items()}
                 tasks.append(
-                    Rollout(len(tasks), scenario, self.plugins, rows, seeds[cut], self.settings)
+                    Rollout(len(tasks), scenario, self.plugins, rows, seeds[cut], settings)
                 )
         return tasks
+
+    def loop_settings(self) -> list[LoopSettings]:
+        """Per scenario, the loop settings of its next rollout: capped at `cap` x the slowest
+        case's fastest arrival once every case has arrived (see the module docstring)."""
+        settings = []
+        for fastest in self.fastest:
+            slowest = float(fastest.max())
+            if self.cap is None or not np.isfinite(slowest):
+                settings.append(self.settings)
+            else:
+                settings.append(replace(self.settings, max_time=self.cap * slowest))
+        return settings
 
     def episodes(self, points: Array) -> list[dict[str, Array]]:
         """Per scenario, the metrics of `points` (N, D), each reshaped to (N, C S); the
@@ -217,7 +243,11 @@ class Objective:
         done = dict(run(run_rollout, tasks))
         ordered = [done[i] for i in range(len(tasks))]
         per = len(tasks) // len(self.scenarios)
-        return [_joined(ordered[i : i + per], len(points)) for i in range(0, len(tasks), per)]
+        runs = [_joined(ordered[i : i + per], len(points)) for i in range(0, len(tasks), per)]
+        for fastest, m in zip(self.fastest, runs, strict=True):
+            arrived = np.where(m["success"].astype(bool), m["time"], np.inf)
+            np.minimum(fastest, arrived.min(axis=0), out=fastest)
+        return runs
 
     def score(self, m: Mapping[str, Array]) -> Array:
         """Score of each episode, same shape as the metric arrays."""

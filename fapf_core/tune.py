@@ -194,6 +194,7 @@ def tune(
     command: str = "",
     loop: LoopSettings | None = None,
     executor: Executor | None = None,
+    cap: float | None = None,
 ) -> TuneResult:
     """Tune `names` ('role.param' or 'role'; default: planner and controller) of `plugins`.
 
@@ -201,8 +202,9 @@ def tune(
     gives fixed parameters several values ('role.name' -> list), and the fitness is the mean over
     every combination (e.g. ``{"robot.payload_mass": [0.0, 50.0]}``); `settings` configure the
     optimiser (`iterations`, when given, overrides its budget); `seed` seeds it.
-    Rollouts run on `executor` when given (split into one chunk of points per worker; the
-    caller opens and closes it), else in this process.
+    `cap` turns on adaptive capping (fapf_core.objective): episodes stop at `cap` times the
+    fastest arrival so far.  Rollouts run on `executor` when given (split into one chunk of
+    points per worker; the caller opens and closes it), else in this process.
     Writes the parameter file to `out` when given (also after Ctrl-C).  Raises
     KeyboardInterrupt only when interrupted before the first batch was scored.
     """
@@ -224,6 +226,7 @@ def tune(
         weights=parse_weights(weights),
         settings=loop,
         executor=executor,
+        cap=cap,
     )
     started = time.perf_counter()
     tracker, reason = _search(opt, objective, progress)
@@ -305,6 +308,7 @@ def _provenance(
             "time + w_distance distance + w_collision collisions + w_failure (1 - success)",
             "weights": objective.weights,
             "loop": asdict(objective.settings),
+            "cap": objective.cap,  # adaptive capping factor; absent when off
         },
         "optimizer": {"name": opt.name, "seed": seed, "settings": opt.params.model_dump()},
         "budget": {

@@ -63,6 +63,13 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--plot-memberships", metavar="PNG", help="fuzzy controller: MFs before and after tuning"
     )
+    p.add_argument(
+        "--cap",
+        type=float,
+        metavar="FACTOR",
+        help="adaptive capping: stop episodes at FACTOR x the fastest arrival so far, e.g. 2 "
+        "(default: run each to the scenario's time limit)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_tune)
 
@@ -114,6 +121,8 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
     if args.iterations is not None and args.iterations < 1:
         raise ConfigError("--iterations", str(args.iterations), "must be >= 1")
+    if args.cap is not None and not args.cap >= 1.0:
+        raise ConfigError("--cap", str(args.cap), "expected a factor >= 1, e.g. 2")
     _check_outputs(args)
     role_sets, settings = _split_set(args.set or [])
     roles = _roles(argparse.Namespace(**{**vars(args), "set": role_sets}))
@@ -138,6 +147,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
                 progress=not args.no_progress,
                 command=shlex.join(["fapf", "tune", *_argv(args)]),
                 executor=runner,
+                cap=args.cap,
             )
     except KeyboardInterrupt:
         print("fapf: interrupted before the first iteration was scored; nothing written")

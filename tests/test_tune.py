@@ -254,6 +254,48 @@ def test_rollouts_on_an_executor_give_the_same_search(short, tmp_path, executor)
     assert split.history == alone.history and np.array_equal(split.x, alone.x)
 
 
+def test_capping_stops_the_slow_points_and_leaves_the_arrivals_unchanged(short, tmp_path):
+    """--cap: once every case has arrived, episodes stop at cap x the slowest case's fastest
+    arrival and count as timeouts; an episode that arrives within the cap is unchanged."""
+    from fapf_core.objective import Objective
+    from fapf_core.scenario import load_scenario
+    from fapf_core.tune import resolve_plugins, search_space
+
+    plugins = resolve_plugins({"planner": "mapf", "controller": "pid"})
+    space = search_space(plugins, {}, ["planner.zeta"])
+    fast, slow, slower = [2.0], [0.5], [0.2]  # attractive gains: about 9, 11 and 23 s here
+
+    def objective(cap=None):
+        return Objective([load_scenario(short)], plugins, {}, space, seeds=[0, 1], cap=cap)
+
+    plain, capped = objective(), objective(cap=1.5)
+    first = np.array([fast, slower])
+    assert np.array_equal(capped.evaluate(first).fitness, plain.evaluate(first).fitness)
+    arrival = capped.fastest.max()
+    assert capped.loop_settings()[0].max_time == pytest.approx(1.5 * arrival)
+    points = np.array([fast, slow, slower])
+    m, m_plain = capped.episodes(points)[0], plain.episodes(points)[0]
+    assert m_plain["success"].all()
+    for k in ("time", "mse", "distance", "success"):
+        assert np.array_equal(m[k][:2], m_plain[k][:2]), k  # arrived within the cap
+    assert not m["success"][2].any() and set(m["reason"][2]) == {"timeout"}
+    assert m["time"][2] == pytest.approx([1.5 * arrival] * 2, abs=0.05)
+    refused = tmp_path / "refused.toml"
+    assert main(["tune", "--scenario", short, "--out", str(refused), "--cap", "0.5"]) == 2
+    assert not refused.exists()
+    out = tmp_path / "capped.toml"
+    tune(
+        [short],
+        plugins,
+        names=["planner.zeta"],
+        iterations=2,
+        cap=1.5,
+        out=out,
+        settings={"swarm_size": 3},
+    )
+    assert tomllib.loads(out.read_text())["provenance"]["objective"]["cap"] == 1.5
+
+
 def test_an_output_folder_that_does_not_exist_is_refused(short, tmp_path, capsys):
     assert main(["tune", "--scenario", short, "--out", str(tmp_path / "no" / "x.toml")]) == 2
     assert "folder does not exist" in capsys.readouterr().err
