@@ -8,11 +8,12 @@
     around each call and subtracted, so the figure is the optimiser's bookkeeping alone.  Median
     over `--repeats`.
 (b) Median best fitness over `--seeds` seeds with the same budget (particles x iterations) on
-    sphere, Rosenbrock and Rastrigin in 10-D.  pyswarms gets the same coefficients as our default
-    (Clerc's constriction: w = 0.729, c1 = c2 = 1.49445) and runs once with its default bound
-    handling ('periodic': a particle leaving one side re-enters at the other) and once with
-    'nearest' (clip to the bound, as our default does).  Our PSO also runs once configured like
-    pyswarms' default: periodic bounds and no velocity clamp (vmax = 1e6 ranges).
+    sphere, Rosenbrock and Rastrigin in 10-D and 30-D, and on a sphere whose minimum sits on a
+    corner of the box (tuned gains often sit on a bound).  pyswarms gets the same coefficients
+    as our default (Clerc's constriction: w = 0.729, c1 = c2 = 1.49445) and runs once with its
+    default bound handling ('periodic': a particle leaving one side re-enters at the other) and
+    once with 'nearest' (clip to the bound, as our default does).  Our PSO also runs once
+    configured like pyswarms' default: periodic bounds and no velocity clamp (vmax = 1e6).
 
 pyswarms draws from numpy's global generator, so it is seeded with np.random.seed here; fapf's
 optimisers take `seed=` and use their own generator.
@@ -50,10 +51,16 @@ def rastrigin(x: np.ndarray) -> np.ndarray:
     return 10.0 * x.shape[1] + (x * x - 10.0 * np.cos(2.0 * np.pi * x)).sum(axis=1)
 
 
-FUNCTIONS = {
-    "sphere": (sphere, 5.12),
-    "rosenbrock": (rosenbrock, 10.0),
-    "rastrigin": (rastrigin, 5.12),
+def corner_sphere(x: np.ndarray) -> np.ndarray:
+    """The sphere moved so that its minimum (0) is the box's upper corner (5.12, ..., 5.12)."""
+    return sphere(x - 5.12)
+
+
+FUNCTIONS = {  # function: its box
+    "sphere": (sphere, (-5.12, 5.12)),
+    "rosenbrock": (rosenbrock, (-5.0, 10.0)),
+    "rastrigin": (rastrigin, (-5.12, 5.12)),
+    "corner sphere": (corner_sphere, (-5.12, 5.12)),
 }
 
 
@@ -144,15 +151,15 @@ def main() -> None:
         print(f"| {name} | {us:.1f} | {reference / us:.1f}x |")
 
     n, iters = 30, args.iterations
-    print(f"\n(b) Median best fitness over {args.seeds} seeds, 10-D, {n} x {iters} evaluations\n")
-    print("| optimiser | " + " | ".join(FUNCTIONS) + " |\n|---|" + "---:|" * len(FUNCTIONS))
-    for name, run in CONTENDERS.items():
-        cells = []
-        for fun, half in FUNCTIONS.values():
-            lo = -5.0 if fun is rosenbrock else -half
-            best = [run(fun, 10, lo, half, n, iters, seed) for seed in range(args.seeds)]
-            cells.append(f"{np.median(best):.3g}")
-        print(f"| {name} | " + " | ".join(cells) + " |")
+    for dim in (10, 30):
+        print(f"\n(b) Median best fitness over {args.seeds} seeds, {dim}-D, {n} x {iters} evals\n")
+        print("| optimiser | " + " | ".join(FUNCTIONS) + " |\n|---|" + "---:|" * len(FUNCTIONS))
+        for name, run in CONTENDERS.items():
+            cells = []
+            for fun, (lo, hi) in FUNCTIONS.values():
+                best = [run(fun, dim, lo, hi, n, iters, seed) for seed in range(args.seeds)]
+                cells.append(f"{np.median(best):.3g}")
+            print(f"| {name} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
