@@ -123,6 +123,12 @@ BAD = [
         "schemes.X.tune.vary",
         "outside the allowed range",
     ),
+    (
+        '[schemes.X]\nplanner = "apf"\ncontroller = "pid"\n[schemes.X.tune]\n'
+        'params = ["controller.kp_velocity"]\ncap = 0.5\n',
+        "schemes.X.tune.cap",
+        "greater than or equal to 1",
+    ),
 ]
 
 
@@ -325,6 +331,7 @@ scenarios = ["a"]
 budget = 8
 vary = { "robot.payload_mass" = [0.0, 50.0] }
 settings = { swarm_size = 4 }
+cap = 2.0
 """
 
 
@@ -336,6 +343,7 @@ def test_a_tuning_stage_feeds_its_tuned_parameters_to_the_trials(tmp_path, capsy
     gains = tuned["controller"]["params"]
     prov = tomllib.loads(tuned_path.read_text())["provenance"]
     assert prov["vary"] == {"robot.payload_mass": [0.0, 50.0]}  # tuned for both loads
+    assert prov["objective"]["cap"] == 2.0
     table = fapf_core.load_study(path)
     rows = table[table.scheme == "TUNED-PID"]
     assert len(rows) == 8 and (rows.status == "ok").all()

@@ -90,6 +90,9 @@ class Tune(Model):
     )
     seed: int = 0
     settings: dict[str, Any] = Field(default_factory=dict, description="optimizer Params")
+    cap: float | None = Field(
+        None, ge=1.0, description="adaptive capping factor (fapf tune --cap); none: off"
+    )
 
 
 class Scheme(Model):

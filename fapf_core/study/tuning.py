@@ -106,6 +106,7 @@ def _run_stage(
             settings=stage.settings,
             iterations=max(1, stage.budget // int(size)),
             seed=stage.seed,
+            cap=stage.cap,
             command=f"fapf study run {study.path} (tuning stage of {label})",
         )
     except ConfigError as exc:  # tune names its own options: point at the study file instead
