@@ -19,8 +19,12 @@ def test_barn_study_reports_success_collisions_and_score_per_scheme(tmp_path: Pa
     study = tmp_path / "barn.toml"
     study.write_text(text)
     assert main(["study", "run", str(study), "--quiet"]) == 0
-    assert main(["study", "report", str(study), "--no-rerun"]) == 0
-    report = (tmp_path / "results" / "barn" / "report" / "report.md").read_text()
+    # the study keeps no trajectories: the report re-runs one trial per scheme and map to draw
+    assert main(["study", "report", str(study)]) == 0
+    folder = tmp_path / "results" / "barn" / "report"
+    report = (folder / "report.md").read_text()
+    drawn = sorted(p.name for p in folder.glob("paths_*.png"))
+    assert len(drawn) == 2 and all(f"![" in report and name in report for name in drawn)
     header = "| scheme | runs | success % | collision % | BARN score |"
     section = report[report.index(header) :].split("\n\n")[0].splitlines()
     assert [row.split("|")[1].strip() for row in section[2:]] == ["APF-PID", "FAPF-PID", "FAPF-FC"]

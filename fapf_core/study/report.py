@@ -95,7 +95,7 @@ def trajectories(study: Study, out: Path, trials: list[Trial], rerun: bool) -> p
     if missing and rerun:
         loop = study.spec.loop.model_dump()
         task = BatchTask(tuple(missing), loop, True, study.spec.output.trajectory_stride, None)
-        extra = [_rollout(task, (t,))[1] for t in missing]
+        extra = [_rollout(task, (t,))[1][0] for t in missing]  # (rows, (trajectory, frames))
         frame = pd.concat([frame, *extra], ignore_index=True)
     return frame
 
