@@ -24,7 +24,7 @@ def test_barn_study_reports_success_collisions_and_score_per_scheme(tmp_path: Pa
     folder = tmp_path / "results" / "barn" / "report"
     report = (folder / "report.md").read_text()
     drawn = sorted(p.name for p in folder.glob("paths_*.png"))
-    assert len(drawn) == 2 and all(f"![" in report and name in report for name in drawn)
+    assert len(drawn) == 2 and all(f"({name})" in report for name in drawn)  # linked
     header = "| scheme | runs | success % | collision % | BARN score |"
     section = report[report.index(header) :].split("\n\n")[0].splitlines()
     assert [row.split("|")[1].strip() for row in section[2:]] == ["APF-PID", "FAPF-PID", "FAPF-FC"]
