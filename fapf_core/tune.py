@@ -180,6 +180,78 @@ def tune(
     scenarios: Sequence[str | Scenario],
     plugins: Mapping[str, str | None],
     *,
+    executor: Executor | None = None,
+    out: str | Path | None = None,
+    progress: bool = False,
+    command: str = "",
+    **options: Any,
+) -> TuneResult:
+    """Check the tuning (`prepare`, which takes `options`) and run it (`Tuning.run`)."""
+    job = prepare(scenarios, plugins, **options)
+    return job.run(executor=executor, out=out, progress=progress, command=command)
+
+
+@dataclass
+class Tuning:
+    """A checked tuning, ready to run: `prepare` refuses bad arguments before anything starts
+    (so that a command can open its executor only for a valid tuning)."""
+
+    plugins: dict[str, str]
+    base: dict[str, dict[str, Any]]
+    optimizer: Optimizer
+    objective: Objective
+    seed: int
+    vary: Mapping[str, Sequence[Any]] | None
+
+    def run(
+        self,
+        *,
+        executor: Executor | None = None,
+        out: str | Path | None = None,
+        progress: bool = False,
+        command: str = "",
+    ) -> TuneResult:
+        """Search, with the rollouts on `executor` when given (split into one chunk of points
+        per worker; the caller opens and closes it), else in this process.  Writes the
+        parameter file to `out` when given (also after Ctrl-C).  Raises KeyboardInterrupt only
+        when interrupted before the first batch was scored."""
+        opt, objective, base, space = (
+            self.optimizer,
+            self.objective,
+            self.base,
+            self.objective.space,
+        )
+        objective.executor = executor
+        started = time.perf_counter()
+        tracker, reason = _search(opt, objective, progress)
+        elapsed = time.perf_counter() - started
+        assert tracker.x is not None  # _search re-raises a Ctrl-C that came before any score
+        optimum = replace(
+            opt.result(), x=tracker.x, fun=tracker.best["fitness"], history=tracker.history
+        )
+        optimum = replace(optimum, reason=reason or optimum.reason)
+        tuned = space.values(tracker.x)
+        result = TuneResult(
+            plugins=self.plugins,
+            params={role: {**base[role], **tuned.get(role, {})} for role in WRITTEN_ROLES},
+            tuned=tuned,
+            start=space.values(space.start),
+            optimum=optimum,
+            baseline=tracker.baseline,
+            best=tracker.best,
+        )
+        result.provenance = _provenance(
+            result, objective, opt, seed=self.seed, vary=self.vary, elapsed=elapsed, command=command
+        )
+        if out is not None:
+            write_params(result, out)
+        return result
+
+
+def prepare(
+    scenarios: Sequence[str | Scenario],
+    plugins: Mapping[str, str | None],
+    *,
     params: Mapping[str, Mapping[str, Any]] | None = None,
     names: Sequence[str] | None = None,
     seeds: Sequence[int] = (0,),
@@ -189,24 +261,18 @@ def tune(
     iterations: int | None = None,
     seed: int = 0,
     weights: Mapping[str, float] | None = None,
-    out: str | Path | None = None,
-    progress: bool = False,
-    command: str = "",
     loop: LoopSettings | None = None,
-    executor: Executor | None = None,
     cap: float | None = None,
-) -> TuneResult:
-    """Tune `names` ('role.param' or 'role'; default: planner and controller) of `plugins`.
+) -> Tuning:
+    """Check a tuning of `names` ('role.param' or 'role'; default: planner and controller) of
+    `plugins` and build its optimiser and objective.
 
     `params` are fixed values per role (e.g. ``{"robot": {"ir_noise_std": 0.02}}``); `vary`
     gives fixed parameters several values ('role.name' -> list), and the fitness is the mean over
     every combination (e.g. ``{"robot.payload_mass": [0.0, 50.0]}``); `settings` configure the
-    optimiser (`iterations`, when given, overrides its budget); `seed` seeds it.
-    `cap` turns on adaptive capping (fapf_core.objective): episodes stop at `cap` times the
-    fastest arrival so far.  Rollouts run on `executor` when given (split into one chunk of
-    points per worker; the caller opens and closes it), else in this process.
-    Writes the parameter file to `out` when given (also after Ctrl-C).  Raises
-    KeyboardInterrupt only when interrupted before the first batch was scored.
+    optimiser (`iterations`, when given, overrides its budget); `seed` seeds it.  `cap` turns on
+    adaptive capping (fapf_core.objective): episodes stop at `cap` times the fastest arrival so
+    far.  Bad arguments raise ConfigError here, before anything runs.
     """
     plugins = resolve_plugins(plugins)
     base = {role: dict((params or {}).get(role, {})) for role in ROLES}
@@ -225,33 +291,9 @@ def tune(
         conditions=varied,
         weights=parse_weights(weights),
         settings=loop,
-        executor=executor,
         cap=cap,
     )
-    started = time.perf_counter()
-    tracker, reason = _search(opt, objective, progress)
-    elapsed = time.perf_counter() - started
-    assert tracker.x is not None  # _search re-raises a Ctrl-C that came before any score
-    optimum = replace(
-        opt.result(), x=tracker.x, fun=tracker.best["fitness"], history=tracker.history
-    )
-    optimum = replace(optimum, reason=reason or optimum.reason)
-    tuned = space.values(tracker.x)
-    result = TuneResult(
-        plugins=plugins,
-        params={role: {**base[role], **tuned.get(role, {})} for role in WRITTEN_ROLES},
-        tuned=tuned,
-        start=space.values(space.start),
-        optimum=optimum,
-        baseline=tracker.baseline,
-        best=tracker.best,
-    )
-    result.provenance = _provenance(
-        result, objective, opt, seed=seed, vary=vary, elapsed=elapsed, command=command
-    )
-    if out is not None:
-        write_params(result, out)
-    return result
+    return Tuning(plugins, base, opt, objective, seed, vary)
 
 
 def _search(opt: Optimizer, objective: Objective, progress: bool) -> tuple[_Tracker, str | None]:

@@ -117,7 +117,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
     """Tune, write the parameter file (and plots), print before/after."""
     from .cli import _roles
     from .study.executor import open_executor
-    from .tune import tune
+    from .tune import prepare
 
     if args.iterations is not None and args.iterations < 1:
         raise ConfigError("--iterations", str(args.iterations), "must be >= 1")
@@ -128,26 +128,28 @@ def cmd_tune(args: argparse.Namespace) -> int:
     roles = _roles(argparse.Namespace(**{**vars(args), "set": role_sets}))
     if args.plot_memberships and roles["controller"]["name"] != "fuzzy":
         raise ConfigError("--plot-memberships", "", "needs --controller fuzzy")
+    job = prepare(  # every argument checked before an executor (perhaps a cluster) starts
+        args.scenario,
+        {role: table["name"] for role, table in roles.items()},
+        params={role: table["params"] for role, table in roles.items()},
+        names=[n for item in args.tune or [] for n in item.split(",") if n.strip()] or None,
+        seeds=_seeds(args.seeds),
+        vary=_vary(args.vary or []),
+        optimizer=args.optimizer,
+        settings=settings,
+        iterations=args.iterations,
+        seed=args.seed,
+        weights=args.weights or None,
+        cap=args.cap,
+    )
     executor = args.executor or ("dask" if args.scheduler else "inprocess")
     try:
         with open_executor(executor, args.workers, args.scheduler) as runner:
-            result = tune(
-                args.scenario,
-                {role: table["name"] for role, table in roles.items()},
-                params={role: table["params"] for role, table in roles.items()},
-                names=[n for item in args.tune or [] for n in item.split(",") if n.strip()] or None,
-                seeds=_seeds(args.seeds),
-                vary=_vary(args.vary or []),
-                optimizer=args.optimizer,
-                settings=settings,
-                iterations=args.iterations,
-                seed=args.seed,
-                weights=args.weights or None,
+            result = job.run(
+                executor=runner,
                 out=args.out,
                 progress=not args.no_progress,
                 command=shlex.join(["fapf", "tune", *_argv(args)]),
-                executor=runner,
-                cap=args.cap,
             )
     except KeyboardInterrupt:
         print("fapf: interrupted before the first iteration was scored; nothing written")

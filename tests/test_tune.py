@@ -182,6 +182,20 @@ def test_bad_arguments_exit_2_and_write_nothing(short, tmp_path, capsys, extra, 
     assert not out.exists()
 
 
+def test_a_bad_argument_is_refused_before_a_dask_cluster_starts(short, tmp_path):
+    """Every argument is checked before the executor opens: no LocalCluster for a typo."""
+    out = tmp_path / "never.toml"
+    args = ["tune", "--scenario", short, "--out", str(out), "--executor", "dask"]
+    code = (
+        "import sys; from fapf_core.cli import main; "
+        f"code = main({[*args, '--tune', 'controller.kp_velcity']!r}); "
+        "print(code, 'distributed' in sys.modules)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.stdout.split() == ["2", "False"], done.stderr  # refused; dask never imported
+    assert "did you mean 'kp_velocity'" in done.stderr and not out.exists()
+
+
 def test_varied_conditions_average_the_runs_of_each_condition(short, tmp_path):
     """Robust tuning: with --vary, a point's fitness is the mean over every condition, each run
     exactly as a tuning with that value fixed would run it; the provenance records it."""
