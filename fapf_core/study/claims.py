@@ -81,6 +81,8 @@ def fc_faster_on_ushape(table: pd.DataFrame) -> Verdict:
 
 
 def payload_insignificant(table: pd.DataFrame) -> Verdict:
+    """Compared scenario by scenario: pooled means would mix a route change in one scenario
+    (the maze's heavy robot may take a shorter way) with the payload's effect on the others."""
     claim = "The 50 kg payload has an insignificant effect on FAPF time and distance (Table 5)"
     rows = _ok(table)
     rows = rows[rows["scheme"].isin(["FAPF-PID", "FAPF-FC"])]
@@ -91,19 +93,30 @@ def payload_insignificant(table: pd.DataFrame) -> Verdict:
     for scheme, group in rows.groupby("scheme"):
         a, b = group[group[PAYLOAD] == light], group[group[PAYLOAD] == heavy]
         sa, sb = _rate(a, "success"), _rate(b, "success")
-        ok_a, ok_b = a[a["success"].astype(bool)], b[b["success"].astype(bool)]
-        if ok_a.empty or ok_b.empty:
-            parts.append(f"{scheme}: success {sa:.0%} vs {sb:.0%}")
-            significant |= sa != sb
-            continue
-        dt = ok_b["time"].mean() / ok_a["time"].mean() - 1
-        dd = ok_b["distance"].mean() / ok_a["distance"].mean() - 1
-        significant |= sa != sb or max(abs(dt), abs(dd)) >= PAYLOAD_TOLERANCE
-        parts.append(f"{scheme}: success {sa:.0%} vs {sb:.0%}, time {dt:+.0%}, distance {dd:+.0%}")
+        significant |= sa != sb
+        changes = _changes(a[a["success"].astype(bool)], b[b["success"].astype(bool)])
+        text = f"{scheme}: success {sa:.0%} vs {sb:.0%}"
+        if len(changes):
+            significant |= bool((changes.abs() >= PAYLOAD_TOLERANCE).any(axis=None))
+            text += ", " + ", ".join(
+                f"{k} {changes[k].min():+.0%} ({changes[k].idxmin()}) to "
+                f"{changes[k].max():+.0%} ({changes[k].idxmax()})"
+                for k in ("time", "distance")
+            )
+        parts.append(text)
     if rows.groupby("scheme")["success"].sum().eq(0).all():
         return Verdict(claim, "not testable", "no FAPF run reached the goal; " + "; ".join(parts))
     verdict = "not reproduced" if significant else "reproduced"
-    return Verdict(claim, verdict, f"{light:g} kg vs {heavy:g} kg: " + "; ".join(parts))
+    return Verdict(
+        claim, verdict, f"{light:g} kg vs {heavy:g} kg, per scenario: " + "; ".join(parts)
+    )
+
+
+def _changes(light: pd.DataFrame, heavy: pd.DataFrame) -> pd.DataFrame:
+    """Relative change of the mean time and distance of successful runs, heavy against light,
+    per scenario where both arrived (rows: scenarios)."""
+    means = [runs.groupby("scenario")[["time", "distance"]].mean() for runs in (light, heavy)]
+    return (means[1] / means[0] - 1).dropna()
 
 
 CHECKS: list[Callable[[pd.DataFrame], Verdict]] = [
