@@ -26,8 +26,10 @@ optimisers take `seed=` and use their own generator.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import platform
+import tempfile
 import time
 from collections.abc import Callable
 
@@ -36,6 +38,7 @@ from fapf_plugins.optimizers import DE, PSO
 from fapf_plugins.optimizers._base import minimize
 
 Objective = Callable[[np.ndarray], np.ndarray]
+SCRATCH = tempfile.gettempdir()
 COEFFS = {"c1": 1.49445, "c2": 1.49445, "w": 0.729}
 
 
@@ -75,12 +78,16 @@ def _ours(cls: type, **settings: object) -> Callable[..., float]:
 
 
 def _pyswarms(bh_strategy: str) -> Callable[..., float]:
-    import pyswarms
+    with contextlib.chdir(SCRATCH):  # its import and constructor open report.log where they run
+        import pyswarms
 
     def run(fun: Objective, dim: int, lo: float, hi: float, n: int, iters: int, seed: int) -> float:
         np.random.seed(seed)
         bounds = (np.full(dim, lo), np.full(dim, hi))
-        opt = pyswarms.single.GlobalBestPSO(n, dim, COEFFS, bounds=bounds, bh_strategy=bh_strategy)
+        with contextlib.chdir(SCRATCH):
+            opt = pyswarms.single.GlobalBestPSO(
+                n, dim, COEFFS, bounds=bounds, bh_strategy=bh_strategy
+            )
         return float(opt.optimize(fun, iters, verbose=False)[0])
 
     return run
