@@ -359,3 +359,31 @@ def test_with_the_shipped_parameters_both_reach_every_paper_scenario(scenario, s
     ).metrics
     assert list(metrics["reason"]) == ["goal"] * len(runs), runs
     assert not metrics["collisions"].any()
+
+
+@pytest.mark.parametrize("payload", PAYLOADS)
+def test_on_the_ushape_both_schemes_follow_the_planners_speed_and_match_on_one_route(payload):
+    """Why the paper's U-shape ordering (FAPF-FC faster) is not reproduced: both tuned
+    controllers track the planner's speed reference closely, so on the same route out of the
+    U they take the same time (within 3 %); which one is faster is the route's doing."""
+    runs = {}
+    for scheme in ("fapf_pid", "fapf_fc"):
+        p = load_params_file(TUNED / f"{scheme}.toml")
+        runs[scheme] = episode(
+            "ushape",
+            "fapf",
+            p["controller"]["name"],
+            batch=len(HELD_OUT_SEEDS),
+            seed=HELD_OUT_SEEDS,
+            planner_params=p["planner"]["params"],
+            controller_params=p["controller"]["params"],
+            robot_params={**NOISY, "payload_mass": payload},
+        )
+    for scheme, result in runs.items():
+        lag = np.abs(result.trajectory["v_ref"] - result.trajectory["velocity"][..., 0])
+        for b, end in enumerate(result.end_step):
+            assert lag[:end, b].mean() < 0.06, (scheme, b)  # m/s, against about 0.4 m/s
+    pid, fc = (runs[s].metrics for s in ("fapf_pid", "fapf_fc"))
+    same_route = np.abs(pid["distance"] - fc["distance"]) < 1.0
+    assert same_route.sum() >= 2
+    assert fc["time"][same_route].mean() == pytest.approx(pid["time"][same_route].mean(), rel=0.03)
