@@ -10,11 +10,11 @@ from typing import Any
 from . import __version__
 from .build import ROLES, load_params_file, make, parse_overrides
 from .episode import LoopSettings, run_episode
-from .errors import FapfError
+from .errors import ConfigError, FapfError
 from .interfaces import Robot
 from .params import describe
 from .registry import BASES, get_registry
-from .scenario import builtin_scenarios, load_scenario
+from .scenario import Scenario, builtin_scenarios, load_scenario
 
 EXIT_USAGE = 2
 
@@ -66,9 +66,19 @@ def _roles(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
     return roles
 
 
+def _one_scenario(ref: str) -> Scenario:
+    """The scenario `fapf run` was given: a name, a file or one `source:index` reference."""
+    from .study.sources import load_scenarios
+
+    found = load_scenarios(ref, "SCENARIO")
+    if len(found) != 1:
+        raise ConfigError("SCENARIO", ref, f"names {len(found)} scenarios; give one, e.g. barn:12")
+    return found[0]
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     """Run one episode (or --batch copies with consecutive seeds) and print its metrics."""
-    scenario = load_scenario(args.scenario)
+    scenario = _one_scenario(args.scenario)
     roles = _roles(args)
     seeds = [args.seed + i for i in range(args.batch)]
     plugins = {
@@ -124,7 +134,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_scenarios)
 
     p = sub.add_parser("run", help="run one episode and print its metrics")
-    p.add_argument("scenario", help="scenario TOML file or built-in name (see `fapf scenarios`)")
+    p.add_argument(
+        "scenario",
+        help="scenario TOML file, built-in name (see `fapf scenarios`) or source reference, "
+        "e.g. barn:12",
+    )
     p.add_argument("--planner", help="planner plugin name (default mapf)")
     p.add_argument("--controller", help="controller plugin name (default pid)")
     p.add_argument("--robot", help="robot plugin name (default sim)")

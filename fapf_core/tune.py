@@ -35,8 +35,9 @@ from .interfaces import Optimizer, OptimizeResult
 from .objective import Condition, Objective, Space, conditions, parse_weights
 from .params import ParamSpec, build_params, tunable_specs
 from .registry import get_registry
-from .scenario import Scenario, load_scenario
+from .scenario import Scenario
 from .study.executor import Executor
+from .study.sources import load_scenarios
 
 Array = np.ndarray
 DEFAULT_PLUGINS = {"robot": "sim", "planner": "mapf", "controller": "pid"}
@@ -281,7 +282,9 @@ def prepare(
     varied = check_vary(plugins, base, space, vary)
     settings = {**(settings or {}), **({"iterations": iterations} if iterations else {})}
     opt = make_optimizer(optimizer, space, settings, seed)
-    loaded = [sc if isinstance(sc, Scenario) else load_scenario(sc) for sc in scenarios]
+    loaded = [
+        s for sc in scenarios for s in ([sc] if isinstance(sc, Scenario) else load_scenarios(sc))
+    ]
     objective = Objective(
         loaded,
         plugins,

@@ -25,7 +25,8 @@ def register(sub: Any) -> None:
         action="append",
         required=True,
         metavar="NAME",
-        help="scenario to tune on, built-in name or TOML file (repeatable)",
+        help="scenario to tune on: built-in name, TOML file or source reference such as "
+        "barn:0-9 (repeatable)",
     )
     p.add_argument("--seeds", default="0", metavar="LIST", help="episode seeds, e.g. 0,1,2")
     p.add_argument(

@@ -2,6 +2,7 @@
 
 import pandas as pd
 import pytest
+from fapf_testing import ROOT
 
 
 def test_run_prints_metrics_and_writes_plot_animation_and_table(cli, tmp_path):
@@ -42,10 +43,22 @@ def test_params_file_and_batch(cli, tmp_path):
     assert out.stdout.count(" goal ") == 2
 
 
+def test_run_takes_a_scenario_source_reference(cli, monkeypatch):
+    """`fapf run barn:0`: a source's scenario, with the source's default settings (its data
+    under $FAPF_DATA), as a study's `scenarios = ["barn:0"]` would give it."""
+    monkeypatch.setenv("FAPF_DATA", str(ROOT / "tests" / "data"))
+    out = cli("run", "barn:0", "--planner", "fapf")
+    assert out.returncode == 0, out.stderr
+    assert "scenario barn_0" in out.stdout
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["run", "nowhere"], "no such scenario file or built-in name"),
+        (["run", "nowhere"], "unknown scenario 'nowhere'"),
+        (["run", "bran:3"], "did you mean 'barn:…'"),
+        (["run", "barn:0-1"], "names 2 scenarios; give one"),
+        (["run", "barn:x"], "expected an index or range"),
         (["run", "gnron", "--planner", "mapff"], "did you mean 'mapf'"),
         (["run", "gnron", "--set", "planner.zeta"], "expected ROLE.NAME=VALUE"),
         (["run", "gnron", "--set", "plannr.zeta=1"], "did you mean 'planner'"),
@@ -58,7 +71,8 @@ def test_params_file_and_batch(cli, tmp_path):
         (["frobnicate"], "invalid choice"),
     ],
 )
-def test_bad_arguments_exit_2_with_a_clear_message(cli, tmp_path, args, message):
+def test_bad_arguments_exit_2_with_a_clear_message(cli, tmp_path, monkeypatch, args, message):
+    monkeypatch.setenv("FAPF_DATA", str(ROOT / "tests" / "data"))  # the BARN maps 0 and 1
     out = cli(*args, cwd=tmp_path)
     assert out.returncode == 2
     assert message in out.stderr

@@ -95,3 +95,30 @@ def test_fapf_plugins_env_restricts_autoload(tmp_path, monkeypatch):
         warnings.simplefilter("error")
         reg.load_entry_points({"fapf"})
     assert "mapf" in reg.names("planner")
+
+
+PLUGIN_AUTHOR_IMPORTS = [
+    "fapf_core.interfaces",
+    "fapf_core.params",
+    "fapf_core.study.executor",
+    "fapf_core.study.sources",
+    "fapf_plugins.planners",
+    "fapf_plugins.controllers",
+    "fapf_plugins.optimizers",
+    "fapf_plugins.robots",
+    "fapf_plugins.executors",
+    "fapf_plugins.scenarios",
+]
+
+
+@pytest.mark.parametrize("module", PLUGIN_AUTHOR_IMPORTS)
+def test_each_base_and_builtin_plugin_module_imports_on_its_own(module):
+    """What a plugin author imports first must import in a fresh interpreter (no import
+    cycle that only works when the registry happened to be imported before)."""
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-c", f"import {module}"], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr

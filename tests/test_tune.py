@@ -268,6 +268,18 @@ def test_rollouts_on_an_executor_give_the_same_search(short, tmp_path, executor)
     assert split.history == alone.history and np.array_equal(split.x, alone.x)
 
 
+def test_tuning_on_a_scenario_source_range(tmp_path, monkeypatch):
+    """--scenario barn:0-1 tunes on both BARN maps (data under $FAPF_DATA)."""
+    monkeypatch.setenv("FAPF_DATA", str(ROOT / "tests" / "data"))
+    out = tmp_path / "barn.toml"
+    args = ["tune", "--planner", "fapf", "--scenario", "barn:0-1", "--tune", "planner.zeta"]
+    args += ["--iterations", "1", "--set", "optimizer.swarm_size=2", "--out", str(out)]
+    assert main([*args, "--no-progress"]) == 0
+    prov = tomllib.loads(out.read_text())["provenance"]
+    assert prov["scenarios"] == ["barn_0", "barn_1"]
+    assert prov["budget"]["episodes"] == 2 * 2  # 2 points x 2 maps
+
+
 def test_capping_stops_the_slow_points_and_leaves_the_arrivals_unchanged(short, tmp_path):
     """--cap: once every case has arrived, episodes stop at cap x the slowest case's fastest
     arrival and count as timeouts; an episode that arrives within the cap is unchanged."""

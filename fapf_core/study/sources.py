@@ -11,12 +11,14 @@ import os
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
-from .. import registry
 from ..errors import ConfigError, did_you_mean
 from ..params import Params, build_params
 from ..scenario import Scenario, builtin_scenarios, load_scenario
+
+if TYPE_CHECKING:
+    from ..registry import Registry
 
 
 def default_data_root() -> Path:
@@ -62,8 +64,15 @@ class ScenarioSource(ABC):
         """(label, scenario) pairs for the part of the reference after 'name:'."""
 
 
+def _registry() -> Registry:
+    """The plugin registry, imported when first needed: it imports ScenarioSource from here."""
+    from ..registry import get_registry
+
+    return get_registry()
+
+
 def _source_names() -> list[str]:
-    return registry.get_registry().names("scenario_source")
+    return _registry().names("scenario_source")
 
 
 def resolve_scenarios(
@@ -81,20 +90,30 @@ def resolve_scenarios(
             )
     out: list[tuple[str, Scenario]] = []
     for i, ref in enumerate(refs):
-        key = f"study.scenarios[{i}]"
-        prefix, colon, spec = ref.partition(":")
-        if colon and prefix in sources:
-            cls = registry.get_registry().get("scenario_source", prefix)
-            params = build_params(
-                cls.Params, settings.get(prefix), source=f"{file}: sources.{prefix}"
-            )
-            try:
-                out.extend(cls(params, base).scenarios(spec))
-            except ConfigError as exc:
-                raise ConfigError(file, key, f"{ref!r}: {exc}") from None
-            continue
-        out.append((Path(ref).stem if ref.endswith(".toml") else ref, _load(ref, base, file, key)))
+        out.extend(_resolve(ref, settings, base, file, f"study.scenarios[{i}]"))
     return out
+
+
+def load_scenarios(ref: str, option: str = "--scenario") -> list[Scenario]:
+    """The scenarios one reference names on the command line (`fapf run`, `fapf tune`): a
+    built-in name, a TOML file, or `source:spec` with the source's default settings (so
+    ``barn:0-9`` reads $FAPF_DATA/barn); errors name `option` and the reference."""
+    return [scenario for _, scenario in _resolve(ref, {}, Path.cwd(), option, ref)]
+
+
+def _resolve(
+    ref: str, settings: Mapping[str, Mapping[str, Any]], base: Path, file: str, key: str
+) -> list[tuple[str, Scenario]]:
+    """(label, scenario) pairs of one reference; errors name `file` and `key`."""
+    prefix, colon, spec = ref.partition(":")
+    if colon and prefix in _source_names():
+        cls = _registry().get("scenario_source", prefix)
+        params = build_params(cls.Params, settings.get(prefix), source=f"{file}: sources.{prefix}")
+        try:
+            return cls(params, base).scenarios(spec)
+        except ConfigError as exc:
+            raise ConfigError(file, key, f"{ref!r}: {exc}") from None
+    return [(Path(ref).stem if ref.endswith(".toml") else ref, _load(ref, base, file, key))]
 
 
 def _load(ref: str, base: Path, file: str, key: str) -> Scenario:
