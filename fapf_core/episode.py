@@ -8,6 +8,7 @@ fapf_core.stall), or at the scenario's time limit ("timeout").
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -130,6 +131,14 @@ def run_episode(
     controller.reset(ctx)
     world, tolerance = ctx.world, scenario.goal.tolerance
     truth = robot.truth()
+    if truth.collided.any():
+        first = int(np.argmax(truth.collided))
+        warnings.warn(
+            f"{scenario.name}: {int(truth.collided.sum())} of {batch} episodes start in contact "
+            f"with an obstacle (episode {first}: clearance {truth.clearance[first]:.3f} m, "
+            f"footprint radius {ctx.spec.radius[first]:.3f} m); they end at once as collisions",
+            stacklevel=2,
+        )
     metrics = MetricsAccumulator(truth, world.goal_at(0.0))
     endings = _Endings(batch)
     stall = StallDetector(

@@ -27,6 +27,7 @@ class MetricsAccumulator:
         self.last = truth.pose.copy()
         self.values = np.zeros((6, b))
         self.values[MIN_CLEARANCE] = truth.clearance
+        self.values[COLLISIONS] = truth.collided  # a start in contact is a contact too
         self.in_collision = truth.collided.copy()
         self.frozen = self.values.copy()
         self.step = np.empty((4, b))  # this period's distance, turn and squared errors
@@ -69,6 +70,8 @@ class MetricsAccumulator:
             "mse_velocity": sq_v / n,
             "mse_azimuth": sq_theta / n,
             "mse": (sq_v + sq_theta) / n,
-            "turn_per_metre": turning / np.maximum(distance, 1e-9),
+            "turn_per_metre": np.where(  # undefined for a robot that never moved
+                distance > 1e-6, turning / np.maximum(distance, 1e-6), np.nan
+            ),
             "odometry_error": odometry_error,
         }

@@ -53,6 +53,16 @@ def test_each_termination_reason(scenario, planner_params, reason):
     assert (result.metrics["collisions"][0] > 0) == (reason == "collision")
 
 
+def test_a_start_in_contact_warns_and_counts_as_one_collision():
+    """A footprint that overlaps an obstacle at the start (a map too tight for the robot) is
+    said, not hidden: a warning, reason collision, one contact, no turning per metre."""
+    crowded = field(circles=[{"center": [0.4, 0.0], "radius": 0.2}])
+    with pytest.warns(UserWarning, match="1 of 1 episodes start in contact"):
+        m = episode(crowded).metrics
+    assert m["reason"][0] == "collision" and m["collisions"][0] == 1
+    assert np.isnan(m["turn_per_metre"][0])
+
+
 def test_trajectory_table_is_tidy_and_ends_with_each_episode():
     result = episode(field(), batch=2, controller_params=[{}, {"kp_velocity": 1.0}])
     traj = result.trajectory_frame()
