@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -178,11 +179,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if getattr(args, "batch", 1) < 1 or getattr(args, "dt", 1.0) <= 0:
         parser.error("--batch must be >= 1 and --dt > 0")
-    try:
-        return int(args.func(args))
-    except (FapfError, ValueError) as exc:
-        print(f"fapf: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        try:
+            return int(args.func(args))
+        except (FapfError, ValueError) as exc:
+            print(f"fapf: error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+
+
+def _show_warning(message: Warning | str, *_: Any, **__: Any) -> None:
+    """A warning as a command prints it: one line, without the source line that raised it."""
+    print(f"fapf: warning: {message}", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -52,6 +52,19 @@ def test_run_takes_a_scenario_source_reference(cli, monkeypatch):
     assert "scenario barn_0" in out.stdout
 
 
+def test_warnings_print_as_one_line(cli, tmp_path):
+    crowded = tmp_path / "crowded.toml"
+    crowded.write_text(
+        'name = "crowded"\nbounds = [-2, -2, 8, 2]\ntime_limit = 5.0\n'
+        "[start]\npose = [0, 0, 0]\n[goal]\nposition = [6, 0]\n"
+        "[[circles]]\ncenter = [0.4, 0]\nradius = 0.2\n"
+    )
+    out = cli("run", str(crowded))
+    assert out.returncode == 0, out.stderr
+    assert out.stderr.startswith("fapf: warning: crowded: 1 of 1 episodes start in contact")
+    assert "UserWarning" not in out.stderr and len(out.stderr.splitlines()) == 1
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
