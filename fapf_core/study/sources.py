@@ -112,7 +112,8 @@ def _resolve(
         try:
             return cls(params, base).scenarios(spec)
         except ConfigError as exc:
-            raise ConfigError(file, key, f"{ref!r}: {exc}") from None
+            reason = str(exc) if key == ref else f"{ref!r}: {exc}"  # name the reference once
+            raise ConfigError(file, key, reason) from None
     return [(Path(ref).stem if ref.endswith(".toml") else ref, _load(ref, base, file, key))]
 
 
