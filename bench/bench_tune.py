@@ -31,11 +31,9 @@ from typing import Any
 import numpy as np
 
 import fapf_core.build as build_module
-from fapf_core.objective import Objective
 from fapf_core.registry import get_registry
-from fapf_core.scenario import load_scenario
 from fapf_core.study.executor import open_executor
-from fapf_core.tune import resolve_plugins, search_space, tune
+from fapf_core.tune import prepare, tune
 
 PLUGINS = {"planner": "fapf", "controller": "fuzzy"}
 
@@ -129,9 +127,7 @@ def _tune(args: argparse.Namespace, executor: Any = None, cap: float | None = No
 
 def _uncapped(args: argparse.Namespace, x: np.ndarray) -> float:
     """The fitness of point x with no cap (the same objective the uncapped tuning used)."""
-    plugins = resolve_plugins(PLUGINS)
-    space = search_space(plugins, {}, ["controller"])
-    objective = Objective([load_scenario(args.scenario)], plugins, {}, space, seeds=[0])
+    objective = prepare([args.scenario], PLUGINS, names=["controller"], seeds=[0]).objective
     return float(objective(x[None, :])[0])
 
 

@@ -216,12 +216,8 @@ class Tuning:
         per worker; the caller opens and closes it), else in this process.  Writes the
         parameter file to `out` when given (also after Ctrl-C).  Raises KeyboardInterrupt only
         when interrupted before the first batch was scored."""
-        opt, objective, base, space = (
-            self.optimizer,
-            self.objective,
-            self.base,
-            self.objective.space,
-        )
+        opt, objective = self.optimizer, self.objective
+        base, space = self.base, objective.space
         objective.executor = executor
         started = time.perf_counter()
         tracker, reason = _search(opt, objective, progress)
