@@ -358,11 +358,19 @@ def _provenance(
             "episodes": o.evaluations * objective.runs_per_point * len(objective.scenarios),
             "elapsed_s": round(elapsed, 1),
             "reason": o.reason,
+            "executor": _executor(objective.executor),
         },
         "baseline": result.baseline,
         "best": result.best,
         "history": {"best": [b for b, _ in o.history], "mean": [m for _, m in o.history]},
     }
+
+
+def _executor(executor: Executor | None) -> dict[str, Any]:
+    """Where the rollouts ran (it explains the elapsed time)."""
+    if executor is None:
+        return {"name": "inprocess", "workers": 1}
+    return {"name": executor.name, "workers": executor.workers}
 
 
 def write_params(result: TuneResult, path: str | Path) -> Path:

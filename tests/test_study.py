@@ -359,6 +359,26 @@ def test_a_tuning_stage_feeds_its_tuned_parameters_to_the_trials(tmp_path, capsy
     assert (report / "convergence_TUNED-PID.png").stat().st_size > 10_000
 
 
+def test_a_tuning_stage_runs_on_the_studys_executor_with_the_same_result(tmp_path):
+    """The stage's rollouts go to the executor the trials use (a pool here), not this process."""
+    runs = {}
+    for executor in ("inprocess", "pool"):
+        path = write_study(tmp_path / executor, TUNED)
+        args = ["study", "run", str(path), "--executor", executor, "--workers", "2", "--quiet"]
+        assert main(args) == 0
+        tuned = tmp_path / executor / "results" / "mini" / "tuned" / "TUNED-PID.toml"
+        runs[executor] = tomllib.loads(tuned.read_text())
+    where = {name: run["provenance"]["budget"]["executor"] for name, run in runs.items()}
+    assert where == {
+        "inprocess": {"name": "inprocess", "workers": 1},
+        "pool": {"name": "pool", "workers": 2},
+    }
+    same = ("history", "best", "baseline")
+    for key in same:
+        assert runs["pool"]["provenance"][key] == runs["inprocess"]["provenance"][key]
+    assert runs["pool"]["controller"] == runs["inprocess"]["controller"]
+
+
 def test_dask_executor_joins_an_existing_cluster_by_address(tmp_path, reference):
     """--scheduler tcp://host:port: a cluster started elsewhere (here by the test) runs them."""
     from distributed import LocalCluster

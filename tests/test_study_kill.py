@@ -1,4 +1,5 @@
-"""Stopping a study: SIGKILL resumes to the uninterrupted rows; Ctrl-C keeps what is done."""
+"""Stopping a study: SIGKILL resumes to the uninterrupted rows; Ctrl-C keeps what is done, and
+in a tuning stage keeps its half-finished search out of the trials."""
 
 from __future__ import annotations
 
@@ -7,13 +8,16 @@ import signal
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import pandas as pd
 import pyarrow.parquet as pq
-from test_study import comparable, write_study
+from test_study import TUNED, comparable, write_study
+from test_tune import _wait_for
 
 import fapf_core
+from fapf_core.cli import main
 from fapf_core.study import load_study_file, run_study
 
 
@@ -72,3 +76,29 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_is_done(tmp_path):
     assert 2 <= len(kept) < 16 and (kept["status"] == "ok").all()
     summary = run_study(load_study_file(path), executor="inprocess", progress=False)
     assert summary.skipped == len(kept) and len(fapf_core.load_study(path)) == 16
+
+
+def test_ctrl_c_in_a_tuning_stage_stops_the_study_and_keeps_its_file_aside(tmp_path):
+    """The half-finished search must not feed the trials: no stage file, no trial, exit 130."""
+    endless = TUNED.replace("budget = 8", "budget = 40000")
+    path = write_study(tmp_path, endless)
+    exe = Path(sys.executable).with_name("fapf")
+    args = [str(exe), "study", "run", str(path), "--executor", "inprocess"]
+    with subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
+        _wait_for(proc.stderr, "best=", timeout=60)  # the stage's bar: a batch was scored
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err.decode()
+    assert b"interrupted in the tuning stage of TUNED-PID" in out
+    assert b"Traceback" not in err
+    tuned = tmp_path / "results" / "mini" / "tuned"
+    assert not (tuned / "TUNED-PID.toml").exists()
+    kept = tomllib.loads((tuned / "TUNED-PID.interrupted.toml").read_text())["provenance"]
+    assert kept["budget"]["reason"] == "interrupted"
+    assert not _parts(tmp_path / "results" / "mini" / "trials")
+
+    path.write_text(path.read_text().replace("budget = 40000", "budget = 8"))
+    assert main(["study", "run", str(path), "--executor", "inprocess", "--quiet"]) == 0
+    again = tomllib.loads((tuned / "TUNED-PID.toml").read_text())["provenance"]
+    assert again["budget"]["reason"] == "budget"  # tuned again, whole
+    assert len(fapf_core.load_study(path)) == 24

@@ -8,24 +8,26 @@ from typing import Any
 import pandas as pd
 
 from .expand import load_study
-from .runner import run_study
+from .runner import make_executor, run_study
 from .store import load_study as load_table
+from .tuning import StageRun, TuningInterrupted
 
 EXIT_INTERRUPTED = 130
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    """Validate the whole study, run its tuning stages, then its pending trials."""
-    load_study(args.file, out=args.out, tuning="skip")  # every error before anything is written
-    study = load_study(args.file, out=args.out, tuning="run")
-    summary = run_study(
-        study,
-        out=args.out,
-        executor=args.executor,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        progress=not args.quiet,
-    )
+    """Validate the whole study, then run its tuning stages and its pending trials on one
+    executor."""
+    checked = load_study(args.file, out=args.out, tuning="skip")  # every error before any run
+    try:
+        with make_executor(checked, args.executor, args.workers, args.scheduler) as runner:
+            run = StageRun(runner, progress=not args.quiet)
+            study = load_study(args.file, out=args.out, tuning="run", run=run)
+            summary = run_study(study, out=args.out, executor=runner, progress=not args.quiet)
+    except TuningInterrupted as stop:
+        kept = f"its best so far is in {stop.kept} (not used)" if stop.kept else "nothing kept"
+        print(f"interrupted in the tuning stage of {stop.label}: {kept}; run again to tune again")
+        return EXIT_INTERRUPTED
     print(
         f"{study.name}: {summary.total} trials, {summary.skipped} already done, "
         f"{summary.ran} run now ({summary.failed} failed) -> {summary.out}"

@@ -24,7 +24,7 @@ from .model import Scheme, StudyFile, all_keys
 from .sources import resolve_scenarios
 from .sweep import variations
 from .trial import Trial, trial_id
-from .tuning import TuningMode, tuned_params
+from .tuning import IN_PROCESS, StageRun, TuningMode, tuned_params
 
 DEFAULT_PLUGINS = {"robot": "sim"}
 
@@ -58,12 +58,17 @@ def read_study_file(path: str | Path) -> StudyFile:
 
 
 def load_study(
-    path: str | Path, *, out: str | Path | None = None, tuning: TuningMode = "read"
+    path: str | Path,
+    *,
+    out: str | Path | None = None,
+    tuning: TuningMode = "read",
+    run: StageRun = IN_PROCESS,
 ) -> Study:
     """Validate a study file completely and expand it into its trials.
 
     A scheme with a tuning stage takes its tuned parameters from the stage's file in the
-    output folder (see `tuning.tuned_params` for the modes).
+    output folder (see `tuning.tuned_params` for the modes); `run` says how a stage that runs
+    now runs.
     """
     path = Path(path)
     spec = read_study_file(path)
@@ -73,7 +78,7 @@ def load_study(
     study = Study(path, spec, scenarios)
     seen: dict[str, str] = {}
     for label, scheme in spec.schemes.items():
-        for trial in _scheme_trials(study, label, scheme, out, tuning):
+        for trial in _scheme_trials(study, label, scheme, out, tuning, run):
             where = f"{trial.scheme} / {trial.scenario_label} / seed {trial.seed}"
             if trial.trial_id in seen:
                 raise ConfigError(
@@ -136,7 +141,12 @@ def _layer(target: dict, origin: dict, values: dict, where: str, file: str) -> N
 
 
 def _scheme_trials(
-    study: Study, label: str, scheme: Scheme, out: str | Path | None, tuning: TuningMode
+    study: Study,
+    label: str,
+    scheme: Scheme,
+    out: str | Path | None,
+    tuning: TuningMode,
+    run: StageRun,
 ) -> list[Trial]:
     file, spec = str(study.path), study.spec
     from_file: dict[str, dict[str, Any]] = {}
@@ -150,7 +160,7 @@ def _scheme_trials(
     _layer(base, origin, file_params, f"schemes.{label}.params_file", file)
     _layer(base, origin, scheme.params, f"schemes.{label}.params", file)
     if scheme.tune is not None:
-        tuned = tuned_params(study, label, scheme, names, base, out=out, mode=tuning)
+        tuned = tuned_params(study, label, scheme, names, base, out=out, mode=tuning, run=run)
         _layer(base, origin, tuned, f"schemes.{label}.tune", file)
     trials: list[Trial] = []
     for variation, prefix in variations(spec.sweep, scheme.sweep, label, file):

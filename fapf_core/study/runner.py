@@ -101,12 +101,16 @@ def run_study(
     study: Study,
     *,
     out: str | Path | None = None,
-    executor: str | None = None,
+    executor: str | Executor | None = None,
     workers: int | None = None,
     scheduler: str | None = None,
     progress: bool = True,
 ) -> RunSummary:
-    """Run every pending trial of `study`; Ctrl-C stops cleanly and keeps what is done."""
+    """Run every pending trial of `study`; Ctrl-C stops cleanly and keeps what is done.
+
+    `executor` names an executor plugin (opened here with `workers` and `scheduler`, default:
+    the study file's) or is one already open, which is used and left open for its caller.
+    """
     store = StudyStore(study.out_dir(out))
     done = store.done_ids()
     pending = [t for t in study.trials if t.trial_id not in done]
@@ -117,7 +121,10 @@ def run_study(
     tasks = tasks_for(study, pending)
     tqdm.monitor_interval = 0  # no monitor thread: the pool forks its workers
     bar = tqdm(total=len(pending), unit="trial", disable=not progress, desc=study.name)
-    runner = make_executor(study, executor, workers, scheduler)
+    if isinstance(executor, Executor):
+        runner, owned = executor, False
+    else:
+        runner, owned = make_executor(study, executor, workers, scheduler), True
     by_first = {t.trials[0].trial_id: t for t in tasks}
     try:
         for result in runner.run(run_batch, tasks):
@@ -130,5 +137,6 @@ def run_study(
         runner.cancel()
     finally:
         bar.close()
-        runner.close()
+        if owned:
+            runner.close()
     return summary

@@ -5,11 +5,16 @@
 the best point atomically to ``<out>/tuned/<label>.toml`` (the `fapf tune` format, with its
 provenance).  That file then feeds every trial of the scheme, so the tuned values appear in the
 table and in the trial ids; a resumed run, `status` and `report` read it instead of tuning again.
+
+Ctrl-C during a stage stops the study: the best point so far goes to
+``<out>/tuned/<label>.interrupted.toml`` for inspection, never to the stage's file, so that the
+next run tunes again instead of feeding every trial a half-finished search.
 """
 
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -18,6 +23,7 @@ from ..errors import ConfigError
 from ..registry import get_registry
 
 if TYPE_CHECKING:
+    from .executor import Executor
     from .expand import Study
     from .model import Scheme
 
@@ -25,6 +31,26 @@ if TYPE_CHECKING:
 TuningMode = Literal["run", "skip", "read"]
 #: `tune`'s option names -> the stage's fields, for errors that name the study file
 STAGE_FIELDS = {"--tune": "params", "--vary": "vary", "--seeds": "seeds"}
+
+
+@dataclass(frozen=True)
+class StageRun:
+    """How a stage that runs now runs: its rollouts on `executor` (None: in this process, else
+    the caller opens and closes it), with a progress bar or not."""
+
+    executor: Executor | None = None
+    progress: bool = False
+
+
+IN_PROCESS = StageRun()
+
+
+class TuningInterrupted(KeyboardInterrupt):
+    """Ctrl-C during scheme `label`'s tuning stage; its best so far is in `kept` (or None)."""
+
+    def __init__(self, label: str, kept: Path | None) -> None:
+        super().__init__(label, kept)
+        self.label, self.kept = label, kept
 
 
 def tuned_file(study: Study, label: str, out: str | Path | None) -> Path:
@@ -41,11 +67,12 @@ def tuned_params(
     *,
     out: str | Path | None,
     mode: TuningMode,
+    run: StageRun = IN_PROCESS,
 ) -> dict[str, dict[str, Any]]:
     """The tuned parameters of a scheme (role -> values): from its file, or tuned now.
 
-    mode "run" tunes when the file is missing; "skip" leaves the parameters untuned (to
-    validate everything else before anything runs); "read" refuses a missing file.
+    mode "run" tunes when the file is missing (as `run` says); "skip" leaves the parameters
+    untuned (to validate everything else before anything runs); "read" refuses a missing file.
     """
     _stage_scenarios(study, label, scheme)
     path = tuned_file(study, label, out)
@@ -58,7 +85,7 @@ def tuned_params(
                 f"schemes.{label}.tune",
                 f"the tuning stage has not run yet ({path} is missing); run `fapf study run` first",
             )
-        _run_stage(study, label, scheme, plugins, fixed, path)
+        _run_stage(study, label, scheme, plugins, fixed, path, run)
     return {role: table["params"] for role, table in load_params_file(path).items()}
 
 
@@ -83,6 +110,7 @@ def _run_stage(
     plugins: dict[str, str],
     fixed: dict[str, dict[str, Any]],
     path: Path,
+    run: StageRun,
 ) -> None:
     from ..tune import tune, write_params  # the tuner pulls in the optimisers: import late
 
@@ -98,6 +126,8 @@ def _run_stage(
         result = tune(
             [by_label[s] for s in scenarios],
             plugins,
+            executor=run.executor,
+            progress=run.progress,
             params=fixed,
             names=stage.params,
             seeds=stage.seeds,
@@ -112,7 +142,13 @@ def _run_stage(
     except ConfigError as exc:  # tune names its own options: point at the study file instead
         field = STAGE_FIELDS.get(exc.source, exc.source)
         raise ConfigError(str(study.path), f"schemes.{label}.tune.{field}", exc.reason) from None
-    path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_name(f".tmp-{path.name}")
+    except KeyboardInterrupt:  # before the first batch was scored: nothing to keep
+        raise TuningInterrupted(label, None) from None
+    interrupted = result.optimum.reason == "interrupted"
+    target = path.with_name(f"{label}.interrupted.toml") if interrupted else path
+    target.parent.mkdir(parents=True, exist_ok=True)
+    partial = target.with_name(f".tmp-{target.name}")
     write_params(result, partial)
-    os.replace(partial, path)
+    os.replace(partial, target)
+    if interrupted:
+        raise TuningInterrupted(label, target)
