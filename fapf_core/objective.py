@@ -175,7 +175,7 @@ class Objective:
         if not scenarios or not seeds or not conditions:
             raise ValueError("the objective needs at least one scenario, condition and seed")
         if cap is not None and not cap >= 1.0:
-            raise ConfigError("cap", str(cap), "expected a factor >= 1 (e.g. 2) or none")
+            raise ConfigError("--cap", str(cap), "expected a factor >= 1, e.g. 2, or none")
         self.scenarios, self.plugins, self.space = list(scenarios), dict(plugins), space
         self.base = {role: dict(base.get(role, {})) for role in plugins}
         self.conditions = list(conditions)

@@ -122,8 +122,6 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
     if args.iterations is not None and args.iterations < 1:
         raise ConfigError("--iterations", str(args.iterations), "must be >= 1")
-    if args.cap is not None and not args.cap >= 1.0:
-        raise ConfigError("--cap", str(args.cap), "expected a factor >= 1, e.g. 2")
     _check_outputs(args)
     role_sets, settings = _split_set(args.set or [])
     roles = _roles(argparse.Namespace(**{**vars(args), "set": role_sets}))

@@ -169,6 +169,7 @@ def test_ctrl_c_keeps_the_best_so_far_and_writes_the_file(short, tmp_path):
         (["--optimizer", "psoo"], "did you mean 'pso'"),
         (["--set", "planner.zeta=100"], "outside the allowed range"),
         (["--iterations", "0"], "must be >= 1"),
+        (["--cap", "0.5"], "--cap: 0.5: expected a factor >= 1"),
         (["--vary", "robot.payload_mass=50"], "expected a non-empty list of values"),
         (["--vary", "robot.payload_mass=[0, 500]"], "outside the allowed range"),
         (["--vary", "planner.zeta=[1, 2]"], "is also tuned"),

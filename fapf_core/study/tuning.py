@@ -30,7 +30,7 @@ if TYPE_CHECKING:
 
 TuningMode = Literal["run", "skip", "read"]
 #: `tune`'s option names -> the stage's fields, for errors that name the study file
-STAGE_FIELDS = {"--tune": "params", "--vary": "vary", "--seeds": "seeds"}
+STAGE_FIELDS = {"--tune": "params", "--vary": "vary", "--seeds": "seeds", "--cap": "cap"}
 
 
 @dataclass(frozen=True)
