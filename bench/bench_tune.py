@@ -8,7 +8,10 @@ robot sensing and stepping, planner, controller, the rest of the loop (metrics, 
 checks), plugin construction and reset, and the optimiser's ask/tell.  Then the same tuning
 again with its rollouts on a process pool (`fapf tune --executor pool`), which must find the
 same point, and once more with adaptive capping (`fapf tune --cap 1.5`): its best point is
-scored again without the cap, to show what the speed costs in the result.
+scored again without the cap, to show what the speed costs in the result.  Last, a few
+iterations of the robust tuning that made `studies/tuned/fapf_fc.toml` (four scenarios x two
+loads x two seeds, 16 particles): in this process and on the pool, where each scenario is one
+rollout and the longest goes first.
 
     .venv/bin/python bench/bench_tune.py [--iterations 50] [--swarm 30] [--scenario ushape]
                                          [--workers 2] [--cap 1.5]
@@ -36,6 +39,7 @@ from fapf_core.study.executor import open_executor
 from fapf_core.tune import prepare, tune
 
 PLUGINS = {"planner": "fapf", "controller": "fuzzy"}
+ROBUST = ["ushape", "gnron", "static_moving", "maze"]  # studies/tuned/README.md's command
 
 TIMES: dict[str, float] = defaultdict(float)
 CALLS: dict[str, int] = defaultdict(int)
@@ -85,6 +89,9 @@ def main() -> None:
     ap.add_argument("--scenario", default="ushape")
     ap.add_argument("--workers", type=int, default=2, help="pool workers (1: skip that run)")
     ap.add_argument("--cap", type=float, default=1.5, help="capping factor (0: skip that run)")
+    ap.add_argument(
+        "--robust", type=int, default=2, help="iterations of the shipped robust tuning (0: skip)"
+    )
     args = ap.parse_args()
     with instrumented("fapf", "fuzzy", "pso"):
         result, wall = _tune(args)
@@ -107,6 +114,8 @@ def main() -> None:
             f"{wall / cap_wall:.2f}x | its own | {_uncapped(args, capped.optimum.x):.4f} "
             "(scored again without the cap) |"
         )
+    if args.robust and args.workers > 1:
+        _robust(args)
 
 
 def _tune(args: argparse.Namespace, executor: Any = None, cap: float | None = None) -> Any:
@@ -123,6 +132,35 @@ def _tune(args: argparse.Namespace, executor: Any = None, cap: float | None = No
         cap=cap,
     )
     return result, time.perf_counter() - start
+
+
+def _robust(args: argparse.Namespace) -> None:
+    """The shipped FAPF-FC tuning's set-up for a few iterations, in process and on the pool."""
+    options: dict[str, Any] = {
+        "params": {"robot": {"ir_noise_std": 0.02}},
+        "names": ["controller"],
+        "seeds": [0, 1],
+        "vary": {"robot.payload_mass": [0.0, 50.0]},
+        "settings": {"swarm_size": 16},
+        "iterations": args.robust,
+        "progress": True,
+    }
+    print(f"\nThe robust tuning of studies/tuned/fapf_fc.toml, {args.robust} iterations")
+    print(f"({', '.join(ROBUST)} x 2 loads x 2 seeds, 16 particles: B = 64 per scenario)\n")
+    print("| where | wall time | per iteration | speed-up | best point |\n|---|---|---|---|---|")
+    start = time.perf_counter()
+    alone = tune(ROBUST, PLUGINS, **options)
+    wall = time.perf_counter() - start
+    print(f"| in this process | {wall:.1f} s | {wall / args.robust:.1f} s | 1.00x | |")
+    with open_executor("pool", args.workers, None) as pool:
+        start = time.perf_counter()
+        pooled = tune(ROBUST, PLUGINS, executor=pool, **options)
+        pool_wall = time.perf_counter() - start
+    same = "the same" if np.array_equal(pooled.optimum.x, alone.optimum.x) else "DIFFERENT"
+    print(
+        f"| process pool ({args.workers} workers) | {pool_wall:.1f} s | "
+        f"{pool_wall / args.robust:.1f} s | {wall / pool_wall:.2f}x | {same} |"
+    )
 
 
 def _uncapped(args: argparse.Namespace, x: np.ndarray) -> float:

@@ -23,10 +23,14 @@ scored as a failure although it might have arrived later.  An episode that ends 
 is the same as without it (the world's movers do not depend on the time limit).
 
 Batching: N points x C conditions x S seeds run as one rollout of B = N C S episodes per
-scenario (item (i C + c) S + s is point i in condition c with seed s), or, on an executor with
-W workers, as W rollouts of consecutive points each.  Episodes are bit-identical whatever else
-is in their batch, so a point's fitness depends neither on the rest of the swarm nor on how the
-rollouts were split.
+scenario (item (i C + c) S + s is point i in condition c with seed s).  On an executor with W
+workers and K scenarios, each scenario's points are split into ceil(W / K) rollouts of
+consecutive points, so that every worker has work but no batch is cut smaller than needed (a
+step costs nearly as much for 32 episodes as for 64), and the rollouts are handed out longest
+first (by the scenario's longest episode in the previous batch; at first its time limit), so
+that a long scenario does not start last.  Episodes are bit-identical whatever else is in
+their batch, so a point's fitness depends neither on the rest of the swarm nor on how the
+rollouts were split or ordered.
 """
 
 from __future__ import annotations
@@ -186,6 +190,8 @@ class Objective:
         self.cap = cap
         # per scenario, the fastest time each case (condition x seed) reached the goal in
         self.fastest = np.full((len(self.scenarios), self.runs_per_point), np.inf)
+        # per scenario, its longest episode in the last batch: the rollouts' expected lengths
+        self.longest = np.array([sc.time_limit for sc in self.scenarios], dtype=float)
 
     @property
     def runs_per_point(self) -> int:
@@ -205,10 +211,11 @@ class Objective:
             out[role] = [row for row in rows for _ in self.seeds]
         return out
 
-    def rollouts(self, points: Array, chunks: int = 1) -> list[Rollout]:
-        """The rollouts that score `points` (N, D): per scenario, the points in `chunks`
-        consecutive groups (one per worker), scenario-major."""
+    def rollouts(self, points: Array, workers: int = 1) -> list[Rollout]:
+        """The rollouts that score `points` (N, D) on `workers`, longest first: per scenario,
+        the points in ceil(workers / scenarios) consecutive groups, indexed scenario-major."""
         params, per = self._params(points), self.runs_per_point
+        chunks = -(-workers // len(self.scenarios))
         seeds = self.seeds * (len(points) * len(self.conditions))
         groups = [g for g in np.array_split(np.arange(len(points)), chunks) if len(g)]
         tasks: list[Rollout] = []
@@ -219,7 +226,7 @@ class Objective:
                 tasks.append(
                     Rollout(len(tasks), scenario, self.plugins, rows, seeds[cut], settings)
                 )
-        return tasks
+        return sorted(tasks, key=lambda task: -self.longest[task.index // len(groups)])
 
     def loop_settings(self) -> list[LoopSettings]:
         """Per scenario, the loop settings of its next rollout: capped at `cap` x the slowest
@@ -236,17 +243,16 @@ class Objective:
     def episodes(self, points: Array) -> list[dict[str, Array]]:
         """Per scenario, the metrics of `points` (N, D), each reshaped to (N, C S); the
         rollouts run on the executor when there is one (the same numbers either way)."""
-        run, chunks = (
-            (map, 1) if self.executor is None else (self.executor.run, self.executor.workers)
-        )
-        tasks = self.rollouts(points, chunks)
-        done = dict(run(run_rollout, tasks))
-        ordered = [done[i] for i in range(len(tasks))]
+        pool = self.executor
+        tasks = self.rollouts(points, 1 if pool is None else pool.workers)
+        done = dict(map(run_rollout, tasks) if pool is None else pool.run(run_rollout, tasks))
         per = len(tasks) // len(self.scenarios)
+        ordered = [done[i] for i in range(len(tasks))]
         runs = [_joined(ordered[i : i + per], len(points)) for i in range(0, len(tasks), per)]
-        for fastest, m in zip(self.fastest, runs, strict=True):
+        for k, (fastest, m) in enumerate(zip(self.fastest, runs, strict=True)):
             arrived = np.where(m["success"].astype(bool), m["time"], np.inf)
             np.minimum(fastest, arrived.min(axis=0), out=fastest)
+            self.longest[k] = m["time"].max()
         return runs
 
     def score(self, m: Mapping[str, Array]) -> Array:

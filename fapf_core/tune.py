@@ -212,8 +212,8 @@ class Tuning:
         progress: bool = False,
         command: str = "",
     ) -> TuneResult:
-        """Search, with the rollouts on `executor` when given (split into one chunk of points
-        per worker; the caller opens and closes it), else in this process.  Writes the
+        """Search, with the rollouts on `executor` when given (split as the objective says;
+        the caller opens and closes it), else in this process.  Writes the
         parameter file to `out` when given (also after Ctrl-C).  Raises KeyboardInterrupt only
         when interrupted before the first batch was scored."""
         opt, objective = self.optimizer, self.objective

@@ -269,6 +269,31 @@ def test_rollouts_on_an_executor_give_the_same_search(short, tmp_path, executor)
     assert split.history == alone.history and np.array_equal(split.x, alone.x)
 
 
+def test_rollouts_are_cut_only_as_far_as_the_workers_need_and_go_longest_first(short, tmp_path):
+    """One rollout per scenario while there are enough scenarios for the workers (a smaller
+    batch costs nearly as much per step); the longest scenario is handed out first."""
+    from fapf_core.objective import Objective
+    from fapf_core.scenario import load_scenario
+    from fapf_core.tune import resolve_plugins, search_space
+
+    near_text = SHORT.replace('"short"', '"near"').replace("time_limit = 30.0", "time_limit = 60.0")
+    (tmp_path / "near.toml").write_text(near_text.replace("[4.0, 1.0]", "[1.0, -0.6]"))
+    plugins = resolve_plugins({"planner": "mapf", "controller": "pid"})
+    space = search_space(plugins, {}, ["controller.kp_velocity"])
+    scenarios = [load_scenario(short), load_scenario(tmp_path / "near.toml")]
+    objective = Objective(scenarios, plugins, {}, space, seeds=[0, 1])
+    points = np.tile(space.start, (4, 1))
+
+    def plan(workers):
+        return [(t.scenario.name, len(t.seeds)) for t in objective.rollouts(points, workers)]
+
+    assert plan(1) == plan(2) == [("near", 8), ("short", 8)]  # by time limit before any run
+    assert plan(3) == plan(4) == [("near", 4), ("near", 4), ("short", 4), ("short", 4)]
+    objective.evaluate(points)
+    assert objective.longest[1] < 0.5 * objective.longest[0]  # the 1 m run is the short one
+    assert plan(2) == [("short", 8), ("near", 8)]
+
+
 def test_tuning_on_a_scenario_source_range(tmp_path, monkeypatch):
     """--scenario barn:0-1 tunes on both BARN maps (data under $FAPF_DATA)."""
     monkeypatch.setenv("FAPF_DATA", str(ROOT / "tests" / "data"))
