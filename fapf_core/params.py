@@ -100,18 +100,29 @@ def build_params(model: type[Params], values: Mapping[str, Any] | None, *, sourc
         raise ConfigError(source, field, _explain(model, dict(first), values)) from None
 
 
+def searchable(spec: ParamSpec) -> bool:
+    """Whether an optimiser can search the parameter: a number with both bounds."""
+    number = isinstance(spec.default, (int, float)) and not isinstance(spec.default, bool)
+    return number and spec.lo is not None and spec.hi is not None
+
+
 def tunable_specs(model: type[Params], names: Sequence[str] | None = None) -> list[ParamSpec]:
-    """The tunable parameters (all, or the chosen subset, checked to exist and be tunable)."""
-    specs = {s.name: s for s in describe(model) if s.tunable}
+    """The parameters to search: every one declared tunable, or the `names` given.
+
+    Declaring a parameter tunable puts it in the default set; naming one searches it whether
+    declared tunable or not, as long as it is a number with both bounds (its box).
+    """
+    specs = {s.name: s for s in describe(model)}
+    tunable = ", ".join(name for name, s in specs.items() if s.tunable) or "none"
     if names is None:
-        return list(specs.values())
+        return [s for s in specs.values() if s.tunable]
     for name in names:
         if name not in specs:
-            raise ConfigError(
-                model.__name__,
-                name,
-                f"not a tunable parameter{did_you_mean(name, specs)}; tunable: {', '.join(specs)}",
-            )
+            known = did_you_mean(name, specs)
+            raise ConfigError(model.__name__, name, f"unknown parameter{known}; tunable: {tunable}")
+        if not searchable(specs[name]):
+            reason = "not a number with both bounds (lo, hi) to search between"
+            raise ConfigError(model.__name__, name, f"{reason}; tunable: {tunable}")
     return [specs[n] for n in names]
 
 

@@ -39,7 +39,8 @@ def register(sub: Any) -> None:
         "--tune",
         action="append",
         metavar="ROLE[.NAME],...",
-        help="parameters to tune (default: every tunable planner and controller parameter)",
+        help="parameters to tune: ROLE for its declared tunables, ROLE.NAME for any bounded "
+        "number (default: every tunable planner and controller parameter)",
     )
     p.add_argument("--optimizer", default="pso", help="optimiser plugin name (default pso)")
     p.add_argument("--iterations", type=int, help="optimiser iterations (its default otherwise)")

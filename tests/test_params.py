@@ -32,12 +32,16 @@ def test_every_parameter_declares_description_and_tunables_have_bounds():
                 assert spec.lo < spec.hi
 
 
-def test_tunable_subset_is_checked():
+def test_the_declared_tunables_are_the_default_and_any_bounded_number_may_be_named():
     model = get_plugin("controller", "pid").Params
     assert [s.name for s in tunable_specs(model, ["kp_velocity"])] == ["kp_velocity"]
     assert len(tunable_specs(model)) == 6
-    with pytest.raises(ConfigError, match="not a tunable parameter"):
-        tunable_specs(model, ["integral_limit"])
+    named = tunable_specs(model, ["integral_limit"])  # not declared tunable, but bounded
+    assert [(s.name, s.tunable) for s in named] == [("integral_limit", False)]
+    with pytest.raises(ConfigError, match="output: not a number with both bounds"):
+        tunable_specs(model, ["output"])
+    with pytest.raises(ConfigError, match="unknown parameter.*did you mean 'kp_velocity'"):
+        tunable_specs(model, ["kp_velcity"])
 
 
 def test_robot_preset_fills_unset_fields_and_explicit_values_win():

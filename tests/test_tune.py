@@ -294,6 +294,18 @@ def test_rollouts_are_cut_only_as_far_as_the_workers_need_and_go_longest_first(s
     assert plan(2) == [("short", 8), ("near", 8)]
 
 
+def test_a_named_parameter_is_tuned_even_if_not_declared_tunable(short, tmp_path):
+    """d0 (the obstacle influence distance) is not in the planner's default set, but bounded."""
+    out = tmp_path / "d0.toml"
+    args = ["tune", "--planner", "fapf", "--scenario", short, "--tune", "planner.zeta,planner.d0"]
+    args += ["--iterations", "2", "--set", "optimizer.swarm_size=3", "--out", str(out)]
+    assert main([*args, "--no-progress"]) == 0
+    file = tomllib.loads(out.read_text())
+    assert file["provenance"]["tuned"] == ["planner.zeta", "planner.d0"]
+    d0 = load_params_file(out)["planner"]["params"]["d0"]
+    assert 0.1 <= d0 <= 5.0  # inside its declared bounds
+
+
 def test_tuning_on_a_scenario_source_range(tmp_path, monkeypatch):
     """--scenario barn:0-1 tunes on both BARN maps (data under $FAPF_DATA)."""
     monkeypatch.setenv("FAPF_DATA", str(ROOT / "tests" / "data"))
