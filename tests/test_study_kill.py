@@ -78,7 +78,7 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_is_done(tmp_path):
     assert summary.skipped == len(kept) and len(fapf_core.load_study(path)) == 16
 
 
-def test_ctrl_c_in_a_tuning_stage_stops_the_study_and_keeps_its_file_aside(tmp_path):
+def test_ctrl_c_in_a_tuning_stage_stops_the_study_and_keeps_its_file_aside(tmp_path, capsys):
     """The half-finished search must not feed the trials: no stage file, no trial, exit 130."""
     endless = TUNED.replace("budget = 8", "budget = 40000")
     path = write_study(tmp_path, endless)
@@ -96,6 +96,8 @@ def test_ctrl_c_in_a_tuning_stage_stops_the_study_and_keeps_its_file_aside(tmp_p
     kept = tomllib.loads((tuned / "TUNED-PID.interrupted.toml").read_text())["provenance"]
     assert kept["budget"]["reason"] == "interrupted"
     assert not _parts(tmp_path / "results" / "mini" / "trials")
+    assert main(["study", "status", str(path)]) == 2  # names the stage and the kept file
+    assert "TUNED-PID.tune: the tuning stage was interrupted" in capsys.readouterr().err
 
     path.write_text(path.read_text().replace("budget = 40000", "budget = 8"))
     assert main(["study", "run", str(path), "--executor", "inprocess", "--quiet"]) == 0

@@ -80,13 +80,20 @@ def tuned_params(
         if mode == "skip":
             return {}
         if mode == "read":
+            kept = _interrupted(path)
+            state = f"was interrupted (its best so far: {kept})" if kept.exists() else "has not run"
             raise ConfigError(
                 str(study.path),
                 f"schemes.{label}.tune",
-                f"the tuning stage has not run yet ({path} is missing); run `fapf study run` first",
+                f"the tuning stage {state}; {path} is missing: run `fapf study run` first",
             )
         _run_stage(study, label, scheme, plugins, fixed, path, run)
     return {role: table["params"] for role, table in load_params_file(path).items()}
+
+
+def _interrupted(path: Path) -> Path:
+    """Where an interrupted stage keeps its best so far, beside the stage's file `path`."""
+    return path.with_suffix(".interrupted.toml")
 
 
 def _stage_scenarios(study: Study, label: str, scheme: Scheme) -> list[str]:
@@ -145,7 +152,7 @@ def _run_stage(
     except KeyboardInterrupt:  # before the first batch was scored: nothing to keep
         raise TuningInterrupted(label, None) from None
     interrupted = result.optimum.reason == "interrupted"
-    target = path.with_name(f"{label}.interrupted.toml") if interrupted else path
+    target = _interrupted(path) if interrupted else path
     target.parent.mkdir(parents=True, exist_ok=True)
     partial = target.with_name(f".tmp-{target.name}")
     write_params(result, partial)
