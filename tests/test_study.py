@@ -261,6 +261,18 @@ def test_pool_and_dask_give_the_same_table(tmp_path, reference):
         assert table["worker"].nunique() >= 1
 
 
+def test_a_dask_run_with_nothing_left_to_do_starts_no_cluster(reference):
+    """`fapf study run` opens its executor before it knows whether a stage or trial is left;
+    the cluster itself starts at the first task."""
+    from fapf_core.study.executor import open_executor
+
+    folder, _ = reference  # every trial done
+    with open_executor("dask", 2, None) as runner:
+        summary = run_study(load_study_file(folder / "study.toml"), executor=runner, progress=False)
+        assert summary.ran == 0 and summary.skipped == 16
+        assert runner.client is None and runner.cluster is None
+
+
 def test_trajectories_keyed_by_trial(reference):
     folder, table = reference
     ids = list(table["trial_id"][:2])

@@ -1,7 +1,8 @@
 """Dask distributed executor: a LocalCluster by default, or an existing cluster (--scheduler).
 
 Each task is one batched rollout, so per-task scheduling overhead (milliseconds) stays small
-next to the rollout itself.  Workers must have the same fapf and plugins installed.
+next to the rollout itself.  Workers must have the same fapf and plugins installed.  The
+cluster starts (or is joined) at the first `run`, so a run with nothing to do starts none.
 """
 
 from __future__ import annotations
@@ -19,33 +20,43 @@ class DaskExecutor(Executor):
     def __init__(self, params: Any = None) -> None:
         super().__init__(params)
         try:
-            from distributed import Client, LocalCluster
+            import distributed  # noqa: F401 - checked now, started at the first run
         except ImportError as exc:  # optional dependency
             raise RuntimeError("the dask executor needs `pip install fapf[dask]`") from exc
-        self.cluster = None
-        if self.params.scheduler:  # type: ignore[attr-defined]
-            self.client = Client(self.params.scheduler)  # type: ignore[attr-defined]
-        else:
-            self.cluster = LocalCluster(
-                n_workers=self.workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-            )
-            self.client = Client(self.cluster)
+        self.cluster: Any = None
+        self.client: Any = None
         self.futures: list[Any] = []
+
+    def _connect(self) -> Any:
+        """The client: of the cluster at --scheduler, else of a new LocalCluster."""
+        from distributed import Client, LocalCluster
+
+        if self.client is None:
+            if self.params.scheduler:  # type: ignore[attr-defined]
+                self.client = Client(self.params.scheduler)  # type: ignore[attr-defined]
+            else:
+                self.cluster = LocalCluster(
+                    n_workers=self.workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                )
+                self.client = Client(self.cluster)
+        return self.client
 
     def run(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[Any]:
         from distributed import as_completed
 
-        self.futures = self.client.map(fn, list(tasks), pure=False)
+        self.futures = self._connect().map(fn, list(tasks), pure=False)
         for future in as_completed(self.futures):
             yield future.result()
 
     def cancel(self) -> None:
-        self.client.cancel(self.futures)
+        if self.client is not None:
+            self.client.cancel(self.futures)
 
     def close(self) -> None:
-        self.client.close()
+        if self.client is not None:
+            self.client.close()
         if self.cluster is not None:
             self.cluster.close()
