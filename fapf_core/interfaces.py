@@ -22,6 +22,8 @@ from .params import Params, coerce_params, stack
 
 Array = np.ndarray
 CommandKind = Literal["torque", "wheel_speed"]
+FRONT = np.pi / 8  # rad: rays this close to the heading look ahead
+SIDE = np.pi / 2 + 1e-9  # rad: rays up to square to the heading look sideways
 
 
 @dataclass
@@ -36,20 +38,27 @@ class Observation:
     ir_max: Array  # (B,) sensor range, m
     goal: Array  # (B, 2) goal position, m
 
+    # The paper's groups (S1 front; S2, S3 right; S4, S5 left) by direction, not by position,
+    # so that any layout and order works: front within FRONT of the heading, a side up to square
+    # to it (rays further back are left out); inf where a group has no ray.
+
     @property
     def front(self) -> Array:
-        """Front distance: sensor S1."""
-        return self.ir[:, 0]
+        """Front distance (B,): the nearest reading within FRONT of the heading (S1)."""
+        return self._nearest(np.abs(self.ir_angles) <= FRONT)
 
     @property
     def right(self) -> Array:
-        """Right distance: min(S2, S3)."""
-        return np.minimum(self.ir[:, 1], self.ir[:, 2])
+        """Right distance (B,): the nearest reading right of the front, up to square (S2, S3)."""
+        return self._nearest((self.ir_angles < -FRONT) & (self.ir_angles >= -SIDE))
 
     @property
     def left(self) -> Array:
-        """Left distance: min(S4, S5)."""
-        return np.minimum(self.ir[:, 3], self.ir[:, 4])
+        """Left distance (B,): the nearest reading left of the front, up to square (S4, S5)."""
+        return self._nearest((self.ir_angles > FRONT) & (self.ir_angles <= SIDE))
+
+    def _nearest(self, rays: Array) -> Array:
+        return np.where(rays, self.ir, np.inf).min(axis=1)
 
 
 @dataclass

@@ -18,3 +18,25 @@ def test_fapf_reaches_every_paper_scenario_without_collision(scenario, controlle
     reasons = list(result.metrics["reason"])
     assert reasons == ["goal"] * 10, reasons
     assert not result.metrics["collisions"].any()
+
+
+def test_the_sensor_groups_follow_the_ray_directions_not_their_order():
+    """front / right / left (the fuzzy layer's inputs) are found by direction: the default five
+    rays listed in another order give the same episode; seven rays group as expected."""
+    import numpy as np
+
+    from fapf_core.interfaces import Observation
+
+    shuffled = [np.pi / 2, -np.pi / 4, 0.0, np.pi / 4, -np.pi / 2]  # S5, S2, S1, S4, S3
+    runs = [
+        episode("ushape", "fapf", "fuzzy", robot_params=r) for r in ({}, {"ir_angles": shuffled})
+    ]
+    for key in ("reason", "time", "distance", "min_clearance"):
+        assert runs[0].metrics[key] == runs[1].metrics[key], key
+
+    seven = np.radians([[0, 30, -30, 60, -60, 90, 150]])
+    ir = np.array([[1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.1]])
+    obs = Observation(
+        np.zeros(1), np.zeros((1, 3)), np.zeros((1, 2)), ir, seven, np.ones(1), np.ones((1, 2))
+    )
+    assert (obs.front[0], obs.right[0], obs.left[0]) == (1.0, 0.6, 0.5)  # the rear ray is neither
