@@ -37,6 +37,9 @@ class Observation:
     ir_angles: Array  # (B, K) sensor directions relative to the heading, rad
     ir_max: Array  # (B,) sensor range, m
     goal: Array  # (B, 2) goal position, m
+    # (3, B, K) which rays look front, right, left: ray_groups(ir_angles), which a robot with a
+    # fixed layout may hand over once computed; else computed at the first use
+    ir_groups: Array | None = None
 
     # The paper's groups (S1 front; S2, S3 right; S4, S5 left) by direction, not by position,
     # so that any layout and order works: front within FRONT of the heading, a side up to square
@@ -45,20 +48,29 @@ class Observation:
     @property
     def front(self) -> Array:
         """Front distance (B,): the nearest reading within FRONT of the heading (S1)."""
-        return self._nearest(np.abs(self.ir_angles) <= FRONT)
+        return self._nearest(0)
 
     @property
     def right(self) -> Array:
         """Right distance (B,): the nearest reading right of the front, up to square (S2, S3)."""
-        return self._nearest((self.ir_angles < -FRONT) & (self.ir_angles >= -SIDE))
+        return self._nearest(1)
 
     @property
     def left(self) -> Array:
         """Left distance (B,): the nearest reading left of the front, up to square (S4, S5)."""
-        return self._nearest((self.ir_angles > FRONT) & (self.ir_angles <= SIDE))
+        return self._nearest(2)
 
-    def _nearest(self, rays: Array) -> Array:
-        return np.where(rays, self.ir, np.inf).min(axis=1)
+    def _nearest(self, group: int) -> Array:
+        if self.ir_groups is None:
+            self.ir_groups = ray_groups(self.ir_angles)
+        return self.ir.min(axis=1, where=self.ir_groups[group], initial=np.inf)
+
+
+def ray_groups(angles: Array) -> Array:
+    """Which rays (B, K) look front, right and left: (3, B, K) bool (see Observation)."""
+    ahead = np.abs(angles) <= FRONT
+    side = ~ahead & (np.abs(angles) <= SIDE)
+    return np.stack((ahead, side & (angles < 0), side & (angles > 0)))
 
 
 @dataclass

@@ -15,7 +15,15 @@ import numpy as np
 from pydantic import model_validator
 
 from fapf_core import noise
-from fapf_core.interfaces import Command, Context, Observation, Robot, RobotSpec, Truth
+from fapf_core.interfaces import (
+    Command,
+    Context,
+    Observation,
+    Robot,
+    RobotSpec,
+    Truth,
+    ray_groups,
+)
 from fapf_core.mathutil import rotate, unit, wrap
 from fapf_core.params import Params, param
 from fapf_core.world import World
@@ -173,6 +181,7 @@ class SimRobot(Robot):
         self.ir_angles = p.ir_angles.astype(float)
         self.ir_angles.flags.writeable = False  # shared by every observation
         self.ir_cos, self.ir_sin = np.cos(self.ir_angles), np.sin(self.ir_angles)  # to heading
+        self.ir_groups = ray_groups(self.ir_angles)
         self.ir_low, self.ir_high = p.ir_min[:, None], p.ir_range[:, None]
         self.foot = p.footprint_radius
         self.max_range = p.ir_range + p.footprint_radius
@@ -213,6 +222,7 @@ class SimRobot(Robot):
             self.ir_angles,
             p.ir_range,
             goal,
+            self.ir_groups,
         )
 
     def act(self, command: Command) -> None:
