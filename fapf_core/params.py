@@ -5,12 +5,17 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import SimpleNamespace
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from .errors import ConfigError, did_you_mean
+
+#: sensor directions relative to the heading (rad), one or more, each in [-pi, pi]
+Directions = Annotated[
+    tuple[Annotated[float, Field(ge=-np.pi, le=np.pi)], ...], Field(min_length=1)
+]
 
 
 class Params(BaseModel):
@@ -80,7 +85,8 @@ def _explain(model: type[Params], err: dict[str, Any], values: Mapping[str, Any]
             f"known: {', '.join(model.model_fields)}"
         )
     spec = {s.name: s for s in describe(model)}.get(str(err["loc"][0])) if err["loc"] else None
-    if spec is not None and err["type"] in {"greater_than_equal", "less_than_equal"}:
+    range_error = err["type"] in {"greater_than_equal", "less_than_equal"}
+    if spec is not None and (spec.lo, spec.hi) != (None, None) and range_error:
         unit = f" {spec.unit}" if spec.unit else ""
         return (
             f"parameter {name!r} = {values.get(spec.name)!r} is outside the allowed range "

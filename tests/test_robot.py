@@ -137,6 +137,20 @@ def test_wrong_command_kind_is_refused():
         robot.act(Command(np.zeros((1, 2)), "wheel_speed"))
 
 
+@pytest.mark.parametrize(
+    ("angles", "message"),
+    [
+        ((0.0, 45.0), "ir_angles.1.*less than or equal to 3.14"),  # degrees by mistake
+        ((), "ir_angles.*at least 1 item"),
+    ],
+)
+def test_sensor_directions_must_be_radians_within_a_half_turn(angles, message):
+    from fapf_core.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=message):
+        SimRobot([{"ir_angles": angles}])
+
+
 def expm_discretisation(p, dt):
     """The reference: Ad, Bd from scipy's matrix exponential of the augmented continuous model."""
     from scipy.linalg import expm

@@ -39,7 +39,7 @@ from pydantic import field_validator, model_validator
 
 from fapf_core.errors import ConfigError, FapfError
 from fapf_core.interfaces import Command, Context, Observation, Robot, RobotSpec, Truth
-from fapf_core.params import Params, param
+from fapf_core.params import Directions, Params, param
 from fapf_core.world import World
 
 from . import serial_link as sl
@@ -88,7 +88,7 @@ class SerialRobotParams(Params):
     v_max: float = param(0.28, lo=0.01, hi=10, unit="m/s", description="speed at full duty")
     footprint_radius: float = param(0.16, lo=0.01, hi=2, unit="m", description="body circle")
     encoder_cpr: float = param(1000 / 3, lo=1, hi=1e5, unit="1/rev", description="counts/rev")
-    ir_angles: tuple[float, ...] = param(IR_ANGLES, unit="rad", description="S1..S5 directions")
+    ir_angles: Directions = param(IR_ANGLES, unit="rad", description="S1..S5 directions")
     ir_range: float = param(0.8, lo=0.1, hi=10, unit="m", description="IR range (GP2Y0A21)")
     watchdog: float = param(0.25, lo=0.05, hi=5, unit="s", description="board stops motors after")
     velocity_filter: float = param(0.5, lo=0, hi=0.99, description="low-pass on v, omega")

@@ -25,7 +25,7 @@ from fapf_core.interfaces import (
     ray_groups,
 )
 from fapf_core.mathutil import rotate, unit, wrap
-from fapf_core.params import Params, param
+from fapf_core.params import Directions, Params, param
 from fapf_core.world import World
 
 #: The two parameter sets of paper-notes 5.3; both are assumptions, not the paper's Table 1.
@@ -66,7 +66,7 @@ class SimParams(Params):
     friction: float = param(0.0, lo=0, hi=10, unit="N m s", description="viscous friction c")
     payload_mass: float = param(0.0, lo=0, hi=200, unit="kg", description="added load")
     payload_radius: float = param(0.15, lo=0, hi=1, unit="m", description="load gyration radius")
-    ir_angles: tuple[float, ...] = param(IR_ANGLES, unit="rad", description="sensor directions")
+    ir_angles: Directions = param(IR_ANGLES, unit="rad", description="sensor directions")
     ir_range: float = param(2.0, lo=0.1, hi=10, unit="m", description="IR maximum range")
     ir_min: float = param(0.05, lo=0, hi=1, unit="m", description="IR minimum range")
     ir_noise_std: float = param(0.0, lo=0, hi=1, unit="m", description="IR Gaussian noise")
