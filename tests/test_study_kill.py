@@ -103,4 +103,5 @@ def test_ctrl_c_in_a_tuning_stage_stops_the_study_and_keeps_its_file_aside(tmp_p
     assert main(["study", "run", str(path), "--executor", "inprocess", "--quiet"]) == 0
     again = tomllib.loads((tuned / "TUNED-PID.toml").read_text())["provenance"]
     assert again["budget"]["reason"] == "budget"  # tuned again, whole
+    assert not (tuned / "TUNED-PID.interrupted.toml").exists()  # superseded
     assert len(fapf_core.load_study(path)) == 24

@@ -159,3 +159,4 @@ def _run_stage(
     os.replace(partial, target)
     if interrupted:
         raise TuningInterrupted(label, target)
+    _interrupted(path).unlink(missing_ok=True)  # an earlier, interrupted search: superseded
