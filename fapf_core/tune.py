@@ -183,7 +183,7 @@ def tune(
     *,
     executor: Executor | None = None,
     out: str | Path | None = None,
-    progress: bool = False,
+    progress: bool | str = False,
     command: str = "",
     **options: Any,
 ) -> TuneResult:
@@ -209,13 +209,14 @@ class Tuning:
         *,
         executor: Executor | None = None,
         out: str | Path | None = None,
-        progress: bool = False,
+        progress: bool | str = False,
         command: str = "",
     ) -> TuneResult:
         """Search, with the rollouts on `executor` when given (split as the objective says;
-        the caller opens and closes it), else in this process.  Writes the
-        parameter file to `out` when given (also after Ctrl-C).  Raises KeyboardInterrupt only
-        when interrupted before the first batch was scored."""
+        the caller opens and closes it), else in this process.  `progress` shows a bar, labelled
+        'tune' or with the string given.  Writes the parameter file to `out` when given (also
+        after Ctrl-C).  Raises KeyboardInterrupt only when interrupted before the first batch
+        was scored."""
         opt, objective = self.optimizer, self.objective
         base, space = self.base, objective.space
         objective.executor = executor
@@ -295,11 +296,14 @@ def prepare(
     return Tuning(plugins, base, opt, objective, seed, vary)
 
 
-def _search(opt: Optimizer, objective: Objective, progress: bool) -> tuple[_Tracker, str | None]:
+def _search(
+    opt: Optimizer, objective: Objective, progress: bool | str
+) -> tuple[_Tracker, str | None]:
     """Ask/tell until the optimiser stops or Ctrl-C; the first point asked is the base point."""
     tracker = _Tracker()
     total = getattr(opt.params, "iterations", None)
-    bar = tqdm(total=total, desc="tune", unit="it", disable=not progress, dynamic_ncols=True)
+    label = progress if isinstance(progress, str) else "tune"
+    bar = tqdm(total=total, desc=label, unit="it", disable=not progress, dynamic_ncols=True)
     try:
         while opt.stop_reason is None:
             x = opt.ask()

@@ -85,7 +85,8 @@ def test_ctrl_c_in_a_tuning_stage_stops_the_study_and_keeps_its_file_aside(tmp_p
     exe = Path(sys.executable).with_name("fapf")
     args = [str(exe), "study", "run", str(path), "--executor", "inprocess"]
     with subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
-        _wait_for(proc.stderr, "best=", timeout=60)  # the stage's bar: a batch was scored
+        bar = _wait_for(proc.stderr, "best=", timeout=60)  # a batch was scored
+        assert "tune TUNED-PID" in bar  # the stage's bar names its scheme
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err.decode()

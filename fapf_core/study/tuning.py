@@ -134,7 +134,7 @@ def _run_stage(
             [by_label[s] for s in scenarios],
             plugins,
             executor=run.executor,
-            progress=run.progress,
+            progress=run.progress and f"tune {label}",
             params=fixed,
             names=stage.params,
             seeds=stage.seeds,
