@@ -22,8 +22,10 @@ from .params import Params, coerce_params, stack
 
 Array = np.ndarray
 CommandKind = Literal["torque", "wheel_speed"]
-FRONT = np.pi / 8  # rad: rays this close to the heading look ahead
-SIDE = np.pi / 2 + 1e-9  # rad: rays up to square to the heading look sideways
+# Ray groups: the limits sit between the angles layouts use (0, 22.5, 30, 45, 60, 67.5, 90 deg;
+# 135 and 180 deg look back), so that angles given to a few decimals group the same.
+FRONT = np.radians(15)  # rays this close to the heading look ahead
+SIDE = np.radians(100)  # rays up to this far from it (and not ahead) look sideways
 
 
 @dataclass
@@ -42,8 +44,8 @@ class Observation:
     ir_groups: Array | None = None
 
     # The paper's groups (S1 front; S2, S3 right; S4, S5 left) by direction, not by position,
-    # so that any layout and order works: front within FRONT of the heading, a side up to square
-    # to it (rays further back are left out); inf where a group has no ray.
+    # so that any layout and order works: front within FRONT of the heading, a side out to SIDE
+    # (rays further back are left out); inf where a group has no ray.
 
     @property
     def front(self) -> Array:
@@ -52,12 +54,12 @@ class Observation:
 
     @property
     def right(self) -> Array:
-        """Right distance (B,): the nearest reading right of the front, up to square (S2, S3)."""
+        """Right distance (B,): the nearest reading right of the front, out to SIDE (S2, S3)."""
         return self._nearest(1)
 
     @property
     def left(self) -> Array:
-        """Left distance (B,): the nearest reading left of the front, up to square (S4, S5)."""
+        """Left distance (B,): the nearest reading left of the front, out to SIDE (S4, S5)."""
         return self._nearest(2)
 
     def _nearest(self, group: int) -> Array:

@@ -25,7 +25,7 @@ def test_the_sensor_groups_follow_the_ray_directions_not_their_order():
     rays listed in another order give the same episode; seven rays group as expected."""
     import numpy as np
 
-    from fapf_core.interfaces import Observation
+    from fapf_core.interfaces import Observation, ray_groups
 
     shuffled = [np.pi / 2, -np.pi / 4, 0.0, np.pi / 4, -np.pi / 2]  # S5, S2, S1, S4, S3
     runs = [
@@ -40,3 +40,8 @@ def test_the_sensor_groups_follow_the_ray_directions_not_their_order():
         np.zeros(1), np.zeros((1, 3)), np.zeros((1, 2)), ir, seven, np.ones(1), np.ones((1, 2))
     )
     assert (obs.front[0], obs.right[0], obs.left[0]) == (1.0, 0.6, 0.5)  # the rear ray is neither
+
+    nine = np.radians([[0, -22.5, -45, -67.5, -90, 22.5, 45, 67.5, 90]])
+    exact, rounded = ray_groups(nine), ray_groups(nine.round(4))  # as a study file may give them
+    assert np.array_equal(exact, rounded)
+    assert exact[0].sum() == 1 and exact[1].sum() == exact[2].sum() == 4  # S1 alone looks ahead

@@ -1,7 +1,9 @@
-"""studies/barn.toml as shipped, on two BARN maps (test copies): success, collisions, BARN score."""
+"""studies/barn.toml as shipped, on two BARN maps (test copies): success, collisions, BARN score,
+per scheme and sensor layout (five or nine IR rays)."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from fapf_testing import ROOT
@@ -25,7 +27,10 @@ def test_barn_study_reports_success_collisions_and_score_per_scheme(tmp_path: Pa
     report = (folder / "report.md").read_text()
     drawn = sorted(p.name for p in folder.glob("paths_*.png"))
     assert len(drawn) == 2 and all(f"({name})" in report for name in drawn)  # linked
-    header = "| scheme | runs | success % | collision % | BARN score |"
+    header = "| scheme | robot.ir_angles | runs | success % | collision % | BARN score |"
     section = report[report.index(header) :].split("\n\n")[0].splitlines()
-    assert [row.split("|")[1].strip() for row in section[2:]] == ["APF-PID", "FAPF-PID", "FAPF-FC"]
-    assert all(row.split("|")[2].strip() == "2" for row in section[2:])  # two maps each
+    cells = [[cell.strip() for cell in row.split("|")[1:4]] for row in section[2:]]
+    schemes = ["APF-PID", "FAPF-PID", "FAPF-FC"]
+    assert [c[0] for c in cells] == schemes * 2  # one summary per sensor layout
+    assert [len(json.loads(c[1])) for c in cells] == [5] * 3 + [9] * 3
+    assert all(c[2] == "2" for c in cells)  # two maps each, not pooled over the layouts

@@ -230,18 +230,29 @@ def write_report(study: Study, *, out: str | Path | None = None, rerun: bool = T
 
 
 def _source_sections(study: Study, table: pd.DataFrame) -> list[list[str]]:
-    """Extra tables from scenario sources with their own score (e.g. the BARN score)."""
+    """Extra tables from scenario sources with their own score (e.g. the BARN score), one
+    summary per combination of the swept values (the source summarises per scheme)."""
     from ..registry import get_registry
 
+    swept = varied_columns(study)
     sections = []
     for name in get_registry().names("scenario_source"):
         cls = get_registry().get("scenario_source", name)
         summary = getattr(cls, "summarise", None)
         rows = table[table["scenario"].str.startswith(f"{name}:")]
-        if summary is not None and len(rows):
-            settings = study.spec.sources.get(name, {})
-            frame = summary(rows, cls.Params(**settings), study.path.parent)
-            sections.append([f"## {name} benchmark", "", markdown(frame), ""])
+        if summary is None or not len(rows):
+            continue
+        settings = cls.Params(**study.spec.sources.get(name, {}))
+        parts = rows.groupby(swept, sort=False) if swept else [((), rows)]
+        frames = []
+        for values, part in parts:
+            frame = summary(part, settings, study.path.parent)
+            keys = values if isinstance(values, tuple) else (values,)
+            for i, (column, value) in enumerate(zip(swept, keys, strict=True)):
+                frame.insert(1 + i, column, value)
+            frames.append(frame)
+        merged = pd.concat(frames, ignore_index=True)
+        sections.append([f"## {name} benchmark", "", markdown(merged), ""])
     return sections
 
 
