@@ -45,3 +45,33 @@ def test_the_sensor_groups_follow_the_ray_directions_not_their_order():
     exact, rounded = ray_groups(nine), ray_groups(nine.round(4))  # as a study file may give them
     assert np.array_equal(exact, rounded)
     assert exact[0].sum() == 1 and exact[1].sum() == exact[2].sum() == 4  # S1 alone looks ahead
+
+
+@pytest.mark.parametrize("offset", [-0.2, 0.2])
+def test_a_small_obstacle_between_two_of_five_rays_is_hit_and_nine_rays_avoid_it(offset):
+    """The BARN collisions (README): a 0.15 m cell 0.2 m off the path lies in the 45 degree gap
+    of the paper's five rays and is seen too late; rays every 22.5 degrees see it in time."""
+    import numpy as np
+
+    from fapf_core.scenario import parse_scenario
+
+    cell = parse_scenario(
+        {
+            "name": "cell",
+            "description": "test: one small cell beside a straight run",
+            "bounds": [-1, -3, 8, 3],
+            "time_limit": 30.0,
+            "start": {"pose": [0, 0, 0]},
+            "goal": {"position": [6, 0], "tolerance": 0.3},
+            "circles": [{"center": [3.0, offset], "radius": 0.075}],
+        },
+        "test",
+    )
+    barn_robot = {"footprint_radius": 0.2, "v_max": 0.5, "ir_range": 1.5}  # studies/barn.toml's
+    nine = list(np.radians([0, -22.5, -45, -67.5, -90, 22.5, 45, 67.5, 90]))
+    ends = [
+        episode(cell, "fapf", "pid", robot_params=robot, planner_params={"d0": 0.6}).metrics
+        for robot in (barn_robot, {**barn_robot, "ir_angles": nine})
+    ]
+    assert [m["reason"][0] for m in ends] == ["collision", "goal"]
+    assert ends[1]["min_clearance"][0] > 0.02
