@@ -33,4 +33,5 @@ def test_barn_study_reports_success_collisions_and_score_per_scheme(tmp_path: Pa
     schemes = ["APF-PID", "FAPF-PID", "FAPF-FC"]
     assert [c[0] for c in cells] == schemes * 2  # one summary per sensor layout
     assert [len(json.loads(c[1])) for c in cells] == [5] * 3 + [9] * 3
+    assert cells[0][1] == "[0, -0.785, -1.57, 0.785, 1.57]"  # swept lists read short
     assert all(c[2] == "2" for c in cells)  # two maps each, not pooled over the layouts

@@ -9,6 +9,7 @@ study's trajectory table, or the trials are re-run (deterministic) when it was n
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import matplotlib
@@ -64,17 +65,31 @@ def summary_table(table: pd.DataFrame, by: list[str]) -> pd.DataFrame:
 
 
 def markdown(frame: pd.DataFrame) -> str:
-    """A pipe table (no extra dependency), numbers to 2 decimals, blanks for missing."""
+    """A pipe table (no extra dependency), numbers to 2 decimals, blanks for missing, lists of
+    numbers (swept values, stored as JSON) to 3 significant digits."""
 
     def cell(v: object) -> str:
         if isinstance(v, float):
             return "" if pd.isna(v) else f"{v:.2f}"
+        if isinstance(v, str) and v.startswith("["):
+            return _short_list(v)
         return str(v)
 
     head = "| " + " | ".join(map(str, frame.columns)) + " |"
     rule = "|" + "|".join("---" for _ in frame.columns) + "|"
     body = ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
     return "\n".join([head, rule, *body])
+
+
+def _short_list(text: str) -> str:
+    """A JSON list of numbers to 3 significant digits each; any other text as it is."""
+    try:
+        values = json.loads(text)
+    except ValueError:
+        return text
+    if not isinstance(values, list) or not all(isinstance(x, (int, float)) for x in values):
+        return text
+    return "[" + ", ".join(f"{x:.3g}" for x in values) + "]"
 
 
 def representatives(study: Study, table: pd.DataFrame) -> dict[str, list[Trial]]:
