@@ -260,10 +260,9 @@ def _source_sections(study: Study, table: pd.DataFrame) -> list[list[str]]:
         settings = cls.Params(**study.spec.sources.get(name, {}))
         parts = rows.groupby(swept, sort=False) if swept else [((), rows)]
         frames = []
-        for values, part in parts:
+        for values, part in parts:  # values: a tuple, one per swept column
             frame = summary(part, settings, study.path.parent)
-            keys = values if isinstance(values, tuple) else (values,)
-            for i, (column, value) in enumerate(zip(swept, keys, strict=True)):
+            for i, (column, value) in enumerate(zip(swept, values, strict=True)):
                 frame.insert(1 + i, column, value)
             frames.append(frame)
         merged = pd.concat(frames, ignore_index=True)
