@@ -26,6 +26,7 @@ CommandKind = Literal["torque", "wheel_speed"]
 # 135 and 180 deg look back), so that angles given to a few decimals group the same.
 FRONT = np.radians(15)  # rays this close to the heading look ahead
 SIDE = np.radians(100)  # rays up to this far from it (and not ahead) look sideways
+FORWARD = np.radians(50)  # rays this close to the heading see what the robot drives into
 
 
 @dataclass
@@ -39,8 +40,8 @@ class Observation:
     ir_angles: Array  # (B, K) sensor directions relative to the heading, rad
     ir_max: Array  # (B,) sensor range, m
     goal: Array  # (B, 2) goal position, m
-    # (3, B, K) which rays look front, right, left: ray_groups(ir_angles), which a robot with a
-    # fixed layout may hand over once computed; else computed at the first use
+    # (4, B, K) which rays look front, right, left, forward: ray_groups(ir_angles), which a robot
+    # with a fixed layout may hand over once computed; else computed at the first use
     ir_groups: Array | None = None
 
     # The paper's groups (S1 front; S2, S3 right; S4, S5 left) by direction, not by position,
@@ -62,6 +63,12 @@ class Observation:
         """Left distance (B,): the nearest reading left of the front, out to SIDE (S4, S5)."""
         return self._nearest(2)
 
+    @property
+    def forward(self) -> Array:
+        """Forward distance (B,): the nearest reading within FORWARD of the heading (S1, S2,
+        S4), what a braking robot must stop short of."""
+        return self._nearest(3)
+
     def _nearest(self, group: int) -> Array:
         if self.ir_groups is None:
             self.ir_groups = ray_groups(self.ir_angles)
@@ -69,10 +76,10 @@ class Observation:
 
 
 def ray_groups(angles: Array) -> Array:
-    """Which rays (B, K) look front, right and left: (3, B, K) bool (see Observation)."""
+    """Which rays (B, K) look front, right, left and forward: (4, B, K) bool (see Observation)."""
     ahead = np.abs(angles) <= FRONT
     side = ~ahead & (np.abs(angles) <= SIDE)
-    return np.stack((ahead, side & (angles < 0), side & (angles > 0)))
+    return np.stack((ahead, side & (angles < 0), side & (angles > 0), np.abs(angles) <= FORWARD))
 
 
 @dataclass

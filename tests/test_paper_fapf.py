@@ -45,6 +45,7 @@ def test_the_sensor_groups_follow_the_ray_directions_not_their_order():
     exact, rounded = ray_groups(nine), ray_groups(nine.round(4))  # as a study file may give them
     assert np.array_equal(exact, rounded)
     assert exact[0].sum() == 1 and exact[1].sum() == exact[2].sum() == 4  # S1 alone looks ahead
+    assert exact[3].sum() == 5  # braking reads the rays within 45 degrees: 0, 22.5, 45 each side
 
 
 @pytest.mark.parametrize("offset", [-0.2, 0.2])

@@ -103,9 +103,7 @@ class PotentialField(Planner):
         a = self.ctx.spec.accel_max
         if a is None:
             return np.full(len(obs.ir), np.inf)
-        forward = np.abs(obs.ir_angles) <= np.pi / 4 + 1e-9  # per episode: layouts may differ
-        ahead = obs.ir.min(axis=1, where=forward, initial=np.inf)
-        room = np.maximum(ahead - self.p.stop_distance, 0.0)
+        room = np.maximum(obs.forward - self.p.stop_distance, 0.0)
         limit = np.sqrt(2.0 * self.p.brake_fraction * a * room)
         return np.where(self.p.brake_fraction > 0, limit, np.inf)
 
