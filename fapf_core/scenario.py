@@ -14,10 +14,12 @@ from .tomlio import invalid, read_toml
 
 Point = tuple[float, float]
 Positive = Annotated[float, Field(gt=0)]
+GRID_CELLS = "#."  # occupied, free
 
 
 class Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan=False: a NaN or infinite coordinate or radius would make an obstacle vanish
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Motion(Model):
@@ -35,6 +37,8 @@ class Motion(Model):
     def _enough_waypoints(self) -> Motion:
         if self.kind == "waypoints" and len(self.waypoints) < 2:
             raise ValueError("a waypoints motion needs at least 2 waypoints")
+        if self.box is not None and not (self.box[0] < self.box[2] and self.box[1] < self.box[3]):
+            raise ValueError("box must be [xmin, ymin, xmax, ymax] with xmin < xmax, ymin < ymax")
         return self
 
 
@@ -46,11 +50,27 @@ class Circle(Model):
 class Polygon(Model):
     vertices: list[Point] = Field(min_length=3)
 
+    @model_validator(mode="after")
+    def _simple(self) -> Polygon:
+        v = np.asarray(self.vertices, float)
+        crossing = _self_intersection(v)
+        if crossing is not None:
+            raise ValueError(f"edges {crossing[0]} and {crossing[1]} cross: not a simple polygon")
+        if abs(_signed_area(v)) <= 1e-12:
+            raise ValueError("vertices enclose no area (collinear or repeated points)")
+        return self
+
 
 class Wall(Model):
     start: Point
     end: Point
     thickness: Annotated[float, Field(ge=0)] = 0.0
+
+    @model_validator(mode="after")
+    def _has_length(self) -> Wall:
+        if self.start == self.end:
+            raise ValueError("start and end are the same point: a wall needs a length")
+        return self
 
 
 class Grid(Model):
@@ -59,6 +79,25 @@ class Grid(Model):
     origin: Point = (0.0, 0.0)
     resolution: Positive
     rows: list[str] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _rectangular(self) -> Grid:
+        width = len(self.rows[0])
+        for r, row in enumerate(self.rows):
+            if len(row) != width:
+                raise ValueError(f"row {r} has {len(row)} cells, row 0 has {width}: rows differ")
+            unknown = set(row) - set(GRID_CELLS)
+            if unknown:
+                raise ValueError(
+                    f"row {r} has {sorted(unknown)[0]!r}: cells are '#' (occupied) or '.' (free)"
+                )
+        return self
+
+    def occupied(self, point: Point) -> bool:
+        """Whether the point lies in an occupied cell."""
+        c = int(np.floor((point[0] - self.origin[0]) / self.resolution))
+        r = len(self.rows) - 1 - int(np.floor((point[1] - self.origin[1]) / self.resolution))
+        return 0 <= r < len(self.rows) and 0 <= c < len(self.rows[r]) and self.rows[r][c] == "#"
 
 
 class Moving(Model):
@@ -100,7 +139,75 @@ class Scenario(Model):
             raise ValueError(
                 "bounds must be [xmin, ymin, xmax, ymax] with xmin < xmax, ymin < ymax"
             )
+        for what, (x, y) in (("start.pose", self.start.pose[:2]), ("goal", self.goal.position)):
+            if not (x0 <= x <= x1 and y0 <= y <= y1):
+                raise ValueError(f"{what} ({x:g}, {y:g}) lies outside the bounds {self.bounds}")
+        inside = _obstacle_at(self, self.goal.position)
+        if inside:
+            raise ValueError(
+                f"goal {self.goal.position} lies inside {inside}: it cannot be reached"
+            )
         return self
+
+
+def _obstacle_at(sc: Scenario, point: Point) -> str:
+    """The static obstacle (as a key path) that contains the point, or ''."""
+    p = np.asarray(point, float)
+    for i, c in enumerate(sc.circles):
+        if np.hypot(*(p - c.center)) < c.radius:
+            return f"circles[{i}]"
+    shapes = [(f"polygons[{i}]", np.asarray(q.vertices, float)) for i, q in enumerate(sc.polygons)]
+    shapes += [(f"walls[{i}]", wall_polygon(w)) for i, w in enumerate(sc.walls)]
+    for name, shape in shapes:
+        if shape is not None and _contains(shape, p):
+            return name
+    if sc.grid is not None and sc.grid.occupied(point):
+        return "an occupied grid cell"
+    return ""
+
+
+def _contains(v: np.ndarray, p: np.ndarray) -> bool:
+    """Whether point p lies inside the closed polygon (V, 2) (even-odd rule)."""
+    (x1, y1), (x2, y2) = v.T, np.roll(v, -1, axis=0).T
+    crosses = (y1 > p[1]) != (y2 > p[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xs = x1 + (p[1] - y1) * (x2 - x1) / (y2 - y1)
+    return bool(np.count_nonzero(crosses & (p[0] < xs)) % 2)
+
+
+def _signed_area(v: np.ndarray) -> float:
+    """Shoelace area of a closed polygon (V, 2), positive counter-clockwise."""
+    x, y = v[:, 0], v[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _self_intersection(v: np.ndarray) -> tuple[int, int] | None:
+    """Two non-adjacent edges of a closed polygon (V, 2) that touch or cross, or None."""
+    n = len(v)
+    a, b = v, np.roll(v, -1, axis=0)
+    for i in range(n):
+        for j in range(i + 2, n):
+            if i == 0 and j == n - 1:
+                continue  # the closing edge meets the first at vertex 0
+            if _segments_meet(a[i], b[i], a[j], b[j]):
+                return i, j
+    return None
+
+
+def _segments_meet(p1: np.ndarray, p2: np.ndarray, q1: np.ndarray, q2: np.ndarray) -> bool:
+    """Whether closed segments p1-p2 and q1-q2 share a point (orientation test)."""
+
+    def side(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
+        return float(np.sign((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])))
+
+    def within(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> bool:
+        return bool(np.all(np.minimum(a, b) <= c) and np.all(c <= np.maximum(a, b)))
+
+    d1, d2, d3, d4 = side(q1, q2, p1), side(q1, q2, p2), side(p1, p2, q1), side(p1, p2, q2)
+    if d1 * d2 < 0 and d3 * d4 < 0:
+        return True
+    touching = ((d1, q1, q2, p1), (d2, q1, q2, p2), (d3, p1, p2, q1), (d4, p1, p2, q2))
+    return any(d == 0 and within(a, b, c) for d, a, b, c in touching)
 
 
 def _all_keys() -> set[str]:

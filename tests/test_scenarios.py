@@ -49,6 +49,50 @@ def test_the_paper_scenarios_ship_and_say_where_their_layout_comes_from():
         ('time_limit = "long"\n' + GOOD, "time_limit", "valid number"),
         (GOOD + "time_limit = 5\n", "goal.time_limit", "did you mean 'time_limit'"),
         ("name = ", "", "not valid TOML"),
+        # values that would make an obstacle vanish or a world degenerate
+        (GOOD + "[[circles]]\ncenter = [nan, 2]\nradius = 1\n", "circles[0].center", "finite"),
+        (GOOD + "[[circles]]\ncenter = [1, 2]\nradius = inf\n", "circles[0].radius", "finite"),
+        ("time_limit = inf\n" + GOOD, "time_limit", "finite"),
+        (
+            GOOD + "[[polygons]]\nvertices = [[2, 2], [4, 4], [4, 2], [2, 4]]\n",
+            "polygons[0]",
+            "edges 0 and 2 cross",
+        ),
+        (
+            GOOD + "[[polygons]]\nvertices = [[2, 2], [3, 3], [4, 4]]\n",
+            "polygons[0]",
+            "no area",
+        ),
+        (GOOD.replace("[1, 1, 0]", "[-1, 1, 0]"), "", "start.pose (-1, 1) lies outside"),
+        (GOOD.replace("[9, 9]", "[9, 19]"), "", "goal (9, 19) lies outside"),
+        (
+            GOOD + "[[circles]]\ncenter = [9, 8.5]\nradius = 1\n",
+            "",
+            "goal (9.0, 9.0) lies inside circles[0]",
+        ),
+        (
+            GOOD + "[[walls]]\nstart = [8, 9]\nend = [10, 9]\nthickness = 0.4\n",
+            "",
+            "inside walls[0]",
+        ),
+        (GOOD + "[[walls]]\nstart = [3, 3]\nend = [3, 3]\n", "walls[0]", "needs a length"),
+        (
+            GOOD + '[grid]\nresolution = 1\nrows = ["#.", "#x"]\n',
+            "grid",
+            "row 1 has 'x'",
+        ),
+        (GOOD + '[grid]\nresolution = 1\nrows = ["#.", "#"]\n', "grid", "rows differ"),
+        (
+            GOOD + '[grid]\norigin = [9, 9]\nresolution = 1\nrows = ["#"]\n',
+            "",
+            "inside an occupied grid cell",
+        ),
+        (
+            GOOD + '[[moving]]\nradius = 1\nstart = [5, 5]\n[moving.motion]\nkind = "random_walk"'
+            "\nspeed = 1\nbox = [10, 0, 0, 10]\n",
+            "moving[0].motion",
+            "xmin < xmax",
+        ),
     ],
 )
 def test_bad_scenario_file_names_file_key_and_reason(tmp_path, text, key, reason):
