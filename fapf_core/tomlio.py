@@ -23,6 +23,8 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise ConfigError(str(path), "", "is a directory, expected a TOML file") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError(str(path), "", f"not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigError(str(path), "", "not valid TOML: nested too deeply") from None
 
 
 def key_path(loc: tuple[int | str, ...]) -> str:

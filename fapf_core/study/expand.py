@@ -16,6 +16,7 @@ from pydantic import ValidationError
 
 from ..build import ROLES, load_params_file
 from ..errors import ConfigError, did_you_mean
+from ..limits import MAX_TRIALS, check_steps
 from ..params import build_params
 from ..registry import get_registry
 from ..scenario import Scenario
@@ -75,6 +76,10 @@ def load_study(
     file = str(path)
     _check_executor(spec, file)
     scenarios = resolve_scenarios(spec.study.scenarios, spec.sources, path.parent, file)
+    for label, scenario in scenarios:
+        too_long = check_steps(scenario.time_limit, spec.loop.dt)
+        if too_long:
+            raise ConfigError(file, "loop.dt", f"scenario {label}: {too_long}")
     study = Study(path, spec, scenarios)
     seen: dict[str, str] = {}
     for label, scheme in spec.schemes.items():
@@ -163,7 +168,11 @@ def _scheme_trials(
         tuned = tuned_params(study, label, scheme, names, base, out=out, mode=tuning, run=run)
         _layer(base, origin, tuned, f"schemes.{label}.tune", file)
     trials: list[Trial] = []
-    for variation, prefix in variations(spec.sweep, scheme.sweep, label, file):
+    combos = variations(spec.sweep, scheme.sweep, label, file)
+    count = len(study.trials) + len(combos) * len(study.scenarios) * len(spec.study.seed_list())
+    if count > MAX_TRIALS:
+        raise ConfigError(file, f"schemes.{label}", f"{count:,} trials; at most {MAX_TRIALS:,}")
+    for variation, prefix in combos:
         values = {role: dict(base[role]) for role in ROLES}
         var_origin = dict(origin)
         for key, value in variation.items():

@@ -17,15 +17,29 @@ Layout (every table but ``[study]`` and ``[schemes.*]`` is optional)::
 
 from __future__ import annotations
 
+import re
 from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, field_validator, model_validator
+
+from ..limits import MAX_BATCH, MAX_SEED, MAX_TRIALS, MAX_WORKERS, MIN_DT
 
 PositiveInt = Annotated[int, Field(ge=1)]
+#: study names and scheme labels name files and folders: no path separators, no '..'
+SAFE_NAME = r"^[A-Za-z0-9][A-Za-z0-9_+\-]*(\.[A-Za-z0-9_+\-]+)*$"
+SAFE_HELP = "letters, digits, '_', '-', '+' and single inner dots, starting with a letter or digit"
+
+
+def check_name(name: str) -> str:
+    """A name that is safe as a file or folder name, else a ValueError saying what is allowed."""
+    if not re.fullmatch(SAFE_NAME, name):
+        raise ValueError(f"{name!r} is not a safe name: use {SAFE_HELP}")
+    return name
 
 
 class Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan=False: dt = inf or timeout = inf would pass a gt=0 bound
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Distribution(Model):
@@ -55,7 +69,7 @@ class Sample(Model):
     """`n` random parameter sets drawn with `seed` (a numpy Generator, so reproducible)."""
 
     n: PositiveInt
-    seed: int = 0
+    seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
     params: dict[str, Distribution]
 
     @model_validator(mode="before")
@@ -108,12 +122,14 @@ class Scheme(Model):
 
 
 class StudyInfo(Model):
-    name: str
+    name: Annotated[str, Field(description="names the output folder")]
     description: str = ""
     scenarios: list[str] = Field(min_length=1)
-    seeds: list[Annotated[int, Field(ge=0)]] | None = None
-    replicates: PositiveInt | None = None
+    seeds: list[Annotated[int, Field(ge=0, le=MAX_SEED)]] | None = None
+    replicates: Annotated[int, Field(ge=1, le=MAX_TRIALS)] | None = None
     out: str | None = Field(default=None, description="output folder, relative to the study file")
+
+    _name = field_validator("name")(check_name)
 
     @model_validator(mode="after")
     def _seeds_or_replicates(self) -> StudyInfo:
@@ -131,21 +147,21 @@ class StudyInfo(Model):
 
 
 class Loop(Model):
-    dt: Annotated[float, Field(gt=0)] = 0.05
+    dt: Annotated[float, Field(ge=MIN_DT)] = 0.05
     stall_time: Annotated[float, Field(gt=0)] = 20.0
     stall_progress: Annotated[float, Field(ge=0)] = 0.25
 
 
 class Output(Model):
-    trajectories: bool = Field(default=False, description="store the long trajectory table")
+    trajectories: StrictBool = Field(default=False, description="store the trajectory table")
     trajectory_stride: PositiveInt = Field(default=1, description="keep every n-th control period")
 
 
 class ExecutorSettings(Model):
     name: str = "pool"
-    workers: Annotated[int, Field(ge=0)] = Field(default=0, description="0: all cores")
+    workers: Annotated[int, Field(ge=0, le=MAX_WORKERS)] = Field(0, description="0: all cores")
     scheduler: str | None = Field(default=None, description="tcp://host:port of a Dask scheduler")
-    max_batch: PositiveInt = Field(default=32, description="episodes per rollout (a task)")
+    max_batch: Annotated[int, Field(ge=1, le=MAX_BATCH)] = Field(32, description="per rollout")
     timeout: Annotated[float, Field(gt=0)] | None = Field(default=None, description="s per rollout")
 
 
@@ -158,6 +174,13 @@ class StudyFile(Model):
     sweep: Sweep = Field(default_factory=Sweep)
     sources: dict[str, dict[str, Any]] = Field(default_factory=dict)
     schemes: dict[str, Scheme] = Field(min_length=1)
+
+    @field_validator("schemes")
+    @classmethod
+    def _safe_labels(cls, schemes: dict[str, Scheme]) -> dict[str, Scheme]:
+        for label in schemes:
+            check_name(label)
+        return schemes
 
 
 def all_keys() -> set[str]:

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
+from ..limits import MAX_TRIALS
 from .model import Distribution, Sample, Sweep
 
 #: one variation: role.name -> value, and role.name -> key path prefix that set it
@@ -86,6 +87,14 @@ def _axes(sweep: Sweep, where: str, file: str) -> list[list[Variation]]:
 def variations(study: Sweep, scheme: Sweep, label: str, file: str) -> list[Variation]:
     """Every combination of the study's and the scheme's sweep axes ([{}] when none)."""
     axes = _axes(study, "sweep", file) + _axes(scheme, f"schemes.{label}.sweep", file)
+    combinations = math.prod(len(axis) for axis in axes)
+    if combinations > MAX_TRIALS:
+        sizes = " x ".join(str(len(axis)) for axis in axes)
+        raise ConfigError(
+            file,
+            f"schemes.{label}",
+            f"the sweep makes {sizes} = {combinations:,} combinations; at most {MAX_TRIALS:,}",
+        )
     out = []
     for combo in itertools.product(*axes):
         values: dict[str, Any] = {}
