@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import faulthandler
 from typing import Any
 
 import pandas as pd
@@ -19,6 +20,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Validate the whole study, then run its tuning stages and its pending trials on one
     executor."""
     checked = load_study(args.file, out=args.out, tuning="skip")  # every error before any run
+    faulthandler.enable()  # a plugin's segfault prints where it happened, not only "-11"
     try:
         with make_executor(checked, args.executor, args.workers, args.scheduler) as runner:
             run = StageRun(runner, progress=not args.quiet)

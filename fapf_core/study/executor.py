@@ -1,8 +1,10 @@
 """Base of executor plugins (hook `fapf_executors`): they run study tasks and yield results.
 
 An executor is a context manager; `run(fn, tasks)` yields `fn(task)` results in completion
-order; `cancel()` is called on Ctrl-C and should stop as quickly as it can.  Results are
-written by the calling process, so an executor's workers need no shared filesystem.
+order, or `Lost(task, reason)` for a task whose worker process died under it (the runner
+then retries its trials one by one); `cancel()` is called on Ctrl-C and should stop as
+quickly as it can.  Results are written by the calling process, so an executor's workers need
+no shared filesystem.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from __future__ import annotations
 import os
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from ..params import Params, build_params, param
@@ -26,6 +29,15 @@ def available_cores() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
         return os.cpu_count() or 1
+
+
+@dataclass(frozen=True)
+class Lost:
+    """A task that did not finish because its worker process died (a crash, a kill, or a
+    plugin's os._exit): not the task's result, which the runner must then find otherwise."""
+
+    task: Any
+    reason: str
 
 
 class Executor(ABC):
@@ -51,7 +63,7 @@ class Executor(ABC):
 
     @abstractmethod
     def run(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[Any]:
-        """Yield fn(task) for every task, in completion order."""
+        """Yield fn(task) (or Lost(task, reason)) for every task, in completion order."""
 
     def cancel(self) -> None:  # noqa: B027 - optional, the in-process executor has nothing to stop
         """Drop queued tasks and stop running ones (after Ctrl-C)."""

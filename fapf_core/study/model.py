@@ -159,9 +159,13 @@ class Output(Model):
 
 class ExecutorSettings(Model):
     name: str = "pool"
-    workers: Annotated[int, Field(ge=0, le=MAX_WORKERS)] = Field(0, description="0: all cores")
+    workers: Annotated[int, Field(ge=0, le=MAX_WORKERS)] = Field(
+        default=0, description="0: all cores"
+    )
     scheduler: str | None = Field(default=None, description="tcp://host:port of a Dask scheduler")
-    max_batch: Annotated[int, Field(ge=1, le=MAX_BATCH)] = Field(32, description="per rollout")
+    max_batch: Annotated[int, Field(ge=1, le=MAX_BATCH)] = Field(
+        default=32, description="episodes per rollout (a task)"
+    )
     timeout: Annotated[float, Field(gt=0)] | None = Field(default=None, description="s per rollout")
 
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import datetime as dt
 import json
+import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -17,11 +19,11 @@ from typing import Any
 from tqdm import tqdm
 
 from ..registry import get_registry
-from .executor import Executor, open_executor
+from .executor import Executor, Lost, open_executor
 from .expand import Study
-from .store import StudyStore
+from .store import Breadcrumb, StudyStore
 from .trial import Trial, group_trials
-from .worker import BatchResult, BatchTask, run_batch
+from .worker import BatchResult, BatchTask, lost_result, split
 
 
 def fapf_version() -> str:
@@ -97,6 +99,20 @@ def _commit(store: StudyStore, study: Study, task: BatchTask, result: BatchResul
     return sum(row["status"] != "ok" for row in rows)
 
 
+def _run(
+    runner: Executor, tasks: list[BatchTask], commit: Callable, store: StudyStore
+) -> list[Lost]:
+    """Run tasks on `runner`, committing each result; the tasks lost with a worker."""
+    by_first = {t.trials[0].trial_id: t for t in tasks}
+    lost = []
+    for result in runner.run(Breadcrumb(store.root), tasks):
+        if isinstance(result, Lost):
+            lost.append(result)
+        else:
+            commit(by_first[result.rows[0]["trial_id"]], result)
+    return lost
+
+
 def run_study(
     study: Study,
     *,
@@ -112,6 +128,8 @@ def run_study(
     the study file's) or is one already open, which is used and left open for its caller.
     """
     store = StudyStore(study.out_dir(out))
+    for died in store.clear_stale():
+        warnings.warn(f"{study.name}: the previous run died while running {died}", stacklevel=2)
     done = store.done_ids()
     pending = [t for t in study.trials if t.trial_id not in done]
     skipped = len(study.trials) - len(pending)
@@ -125,13 +143,20 @@ def run_study(
         runner, owned = executor, False
     else:
         runner, owned = make_executor(study, executor, workers, scheduler), True
-    by_first = {t.trials[0].trial_id: t for t in tasks}
+
+    def commit(task: BatchTask, result: BatchResult) -> None:
+        summary.failed += _commit(store, study, task, result)
+        summary.ran += len(task.trials)
+        bar.update(len(task.trials))
+
     try:
-        for result in runner.run(run_batch, tasks):
-            task = by_first[result.rows[0]["trial_id"]]
-            summary.failed += _commit(store, study, task, result)
-            summary.ran += len(task.trials)
-            bar.update(len(task.trials))
+        lost = _run(runner, tasks, commit, store)
+        # trials lost with a worker: each again, then each still lost alone, so that only
+        # the trial that kills its worker becomes an error row
+        lost = _run(runner, [one for task in lost for one in split(task.task)], commit, store)
+        for item in lost:
+            for last in _run(runner, [item.task], commit, store):
+                commit(last.task, lost_result(last.task, last.reason))
     except KeyboardInterrupt:
         summary.interrupted = True
         runner.cancel()

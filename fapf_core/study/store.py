@@ -8,10 +8,12 @@ Layout of a study's output folder::
                                       of a physical trial: time, direction, type, seq, fields)
 
 A part is complete or absent: it is written under a hidden temporary name, flushed to disk
-and renamed (atomic on POSIX), so a SIGKILL leaves at most a stray ``.tmp-*`` file, which
-readers ignore.  Trajectory and frame parts are committed before the trial part that refers to
-them, so every trial row found has its trajectories and frames.  A trial counts as done once its
-row exists.
+and renamed (atomic on POSIX), so a SIGKILL leaves at most a stray ``.tmp-<pid>-*`` file,
+which readers ignore and the next run removes once that process is gone.  While a task runs,
+``.running-<pid>.json`` names its trials: if the process dies with it (a plugin's crash or
+os._exit in the runner itself), the next run says which trials were running.  Trajectory and
+frame parts are committed before the trial part that refers to them, so every trial row found
+has its trajectories and frames.  A trial counts as done once its row exists.
 """
 
 from __future__ import annotations
@@ -20,7 +22,9 @@ import hashlib
 import os
 import uuid
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 import pyarrow as pa
@@ -46,7 +50,7 @@ def write_part(folder: Path, frame: pd.DataFrame | pa.Table, key: str) -> Path:
     """Write `frame` atomically as folder/part-<hash of key>.parquet."""
     folder.mkdir(parents=True, exist_ok=True)
     name = f"part-{hashlib.sha256(key.encode()).hexdigest()[:20]}.parquet"
-    tmp = folder / f".tmp-{uuid.uuid4().hex}.parquet"
+    tmp = folder / f".tmp-{os.getpid()}-{uuid.uuid4().hex}.parquet"
     table = (
         frame if isinstance(frame, pa.Table) else pa.Table.from_pandas(frame, preserve_index=False)
     )
@@ -72,6 +76,20 @@ class StudyStore:
         self.traj_dir = self.root / "trajectories"
         self.frames_dir = self.root / "frames"
 
+    def clear_stale(self) -> list[str]:
+        """Remove what dead processes left (temporary parts, running marks); the trials that
+        were running when one died, as text."""
+        died = []
+        for folder in (self.trials_dir, self.traj_dir, self.frames_dir):
+            for tmp in folder.glob(".tmp-*") if folder.is_dir() else []:
+                if not _alive(_pid_of(tmp.name)):
+                    tmp.unlink(missing_ok=True)
+        for mark in self.root.glob(".running-*.json") if self.root.is_dir() else []:
+            if not _alive(_pid_of(mark.name)):
+                died.append(mark.read_text())
+                mark.unlink(missing_ok=True)
+        return died
+
     def done_ids(self) -> set[str]:
         """Ids of every trial with a committed row."""
         ids: set[str] = set()
@@ -92,6 +110,46 @@ class StudyStore:
             if table is not None and len(table):
                 write_part(folder, table, key)
         write_part(self.trials_dir, rows_table(rows), key)
+
+
+def _pid_of(name: str) -> int:
+    """The process id in a name such as .tmp-<pid>-<uuid>.parquet (0 if none)."""
+    field = name.split("-")[1].split(".")[0] if "-" in name else ""
+    return int(field) if field.isdigit() else 0
+
+
+def _alive(pid: int) -> bool:
+    """Whether process `pid` exists (0: an old unnamed file, gone)."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+@dataclass(frozen=True)
+class Breadcrumb:
+    """run_batch that marks its trials as running in the output folder while it runs."""
+
+    root: Path
+
+    def __call__(self, task: Any) -> Any:
+        from .worker import run_batch
+
+        mark = self.root / f".running-{os.getpid()}.json"
+        trials = [f"{t.scheme} / {t.scenario_label} / seed {t.seed}" for t in task.trials]
+        try:
+            mark.write_text("trials " + "; ".join(trials))
+        except OSError:  # a remote worker without the output folder
+            return run_batch(task)
+        try:
+            return run_batch(task)
+        finally:
+            mark.unlink(missing_ok=True)
 
 
 def _read(parts: Iterable[Path], columns: Sequence[str] | None = None, filters=None) -> pa.Table:

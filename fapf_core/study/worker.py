@@ -1,9 +1,9 @@
 """What an executor runs: one batched rollout of trials, returned as table rows.
 
-A rollout that raises is retried trial by trial, so only the failing trials become error rows
-(with their traceback) and the others keep their results.  A rollout that exceeds the
-timeout marks its trials "timeout" (enforced with SIGALRM where the task runs on a process's
-main thread: in-process and process-pool executors; Dask runs tasks on worker threads).
+A rollout that raises (or calls sys.exit) or exceeds the timeout is retried trial by trial,
+so only the failing trials become error or timeout rows (with their traceback) and the others
+keep their results.  The timeout is enforced with SIGALRM where the task runs on a process's
+main thread (in-process and process-pool executors; Dask runs tasks on worker threads).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import time
 import traceback
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -117,34 +117,57 @@ def _failure(status: str, exc: BaseException) -> dict[str, Any]:
 
 
 def run_batch(task: BatchTask) -> BatchResult:
-    """Run the task's trials as one rollout (or one by one after a failure)."""
+    """Run the task's trials as one rollout (or one by one after a failure or a timeout)."""
     start = time.perf_counter()
     tables: list[Tables] = []
     try:
-        with _deadline(task.timeout):
-            rows, tabled = _rollout(task, task.trials)
-        tables.append(tabled)
+        rows = _attempt(task, task.trials, tables)
+    except (RolloutTimeout, Exception, SystemExit) as exc:
+        if len(task.trials) == 1:
+            rows = [_failure("timeout" if isinstance(exc, RolloutTimeout) else "error", exc)]
+        else:
+            rows = [_alone(task, trial, tables) for trial in task.trials]
+    return _finish(task, rows, time.perf_counter() - start, tables)
+
+
+def _attempt(task: BatchTask, trials: tuple[Trial, ...], tables: list[Tables]) -> list[dict]:
+    """One rollout of `trials` within the task's timeout; its tables go to `tables`."""
+    with _deadline(task.timeout):
+        rows, tabled = _rollout(task, trials)
+    tables.append(tabled)
+    return rows
+
+
+def _alone(task: BatchTask, trial: Trial, tables: list[Tables]) -> dict[str, Any]:
+    """The row of one trial run on its own: its metrics, or why it failed."""
+    try:
+        (row,) = _attempt(task, (trial,), tables)
+        return row
     except RolloutTimeout as exc:
-        rows = [_failure("timeout", exc) for _ in task.trials]
-    except Exception:
-        rows = []
-        for trial in task.trials:
-            try:
-                with _deadline(task.timeout):
-                    (row,), tabled = _rollout(task, (trial,))
-                tables.append(tabled)
-            except RolloutTimeout as exc:
-                row = _failure("timeout", exc)
-            except Exception as exc:
-                row = _failure("error", exc)
-            rows.append(row)
-    wall = time.perf_counter() - start
+        return _failure("timeout", exc)
+    except (Exception, SystemExit) as exc:  # a plugin's sys.exit must not end the study
+        return _failure("error", exc)
+
+
+def _finish(task: BatchTask, rows: list[dict], wall: float, tables: list[Tables]) -> BatchResult:
     worker = f"{socket.gethostname()}:{os.getpid()}"
     for trial, row in zip(task.trials, rows, strict=True):
         row.update(
             trial_id=trial.trial_id, wall_time=wall, batch_size=len(task.trials), worker=worker
         )
     return BatchResult(rows, _concat(t[0] for t in tables), _concat(t[1] for t in tables))
+
+
+def split(task: BatchTask) -> list[BatchTask]:
+    """The task as one task per trial (to find the trial that kills its worker)."""
+    return [replace(task, trials=(trial,)) for trial in task.trials]
+
+
+def lost_result(task: BatchTask, reason: str) -> BatchResult:
+    """Error rows for the trials of a task whose worker died, saying so."""
+    error = f"WorkerDied: {reason} (a crash, a kill, or os._exit in a plugin)"
+    rows = [{"status": "error", "error": error, "traceback": ""} for _ in task.trials]
+    return _finish(task, rows, 0.0, [])
 
 
 def _concat(parts: Iterable[pd.DataFrame | None]) -> pd.DataFrame | None:
