@@ -64,3 +64,16 @@ def test_deeply_nested_toml_is_refused_not_a_traceback(tmp_path, capsys):
     path.write_text("x = " + "[" * 3000 + "]" * 3000 + "\n")
     assert main(["study", "run", str(path)]) == 2
     assert f"{path}: not valid TOML: nested too deeply" in capsys.readouterr().err
+
+
+def test_a_scheduler_address_in_a_study_file_needs_the_callers_consent(tmp_path, capsys):
+    path = write_study(tmp_path)
+    text = path.read_text().replace('name = "inprocess"', 'name = "dask"')
+    path.write_text(text.replace("[executor]", '[executor]\nscheduler = "tcp://127.0.0.1:9"'))
+    assert main(["study", "run", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: executor.scheduler: a study file does not make fapf connect" in err
+    assert "--allow-scheduler-from-file" in err
+    assert main(["study", "run", str(path), "--allow-scheduler-from-file"]) == 2
+    err = capsys.readouterr().err
+    assert "--scheduler: tcp://127.0.0.1:9: no Dask scheduler answers there" in err

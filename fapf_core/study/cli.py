@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import faulthandler
+import sys
 from typing import Any
 
 import pandas as pd
@@ -20,9 +21,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Validate the whole study, then run its tuning stages and its pending trials on one
     executor."""
     checked = load_study(args.file, out=args.out, tuning="skip")  # every error before any run
-    faulthandler.enable()  # a plugin's segfault prints where it happened, not only "-11"
+    if sys.__stderr__ is not None:  # a plugin's segfault prints where it happened, not "-11"
+        faulthandler.enable(sys.__stderr__)
     try:
-        with make_executor(checked, args.executor, args.workers, args.scheduler) as runner:
+        executor = make_executor(
+            checked, args.executor, args.workers, args.scheduler, args.allow_scheduler_from_file
+        )
+        with executor as runner:
             run = StageRun(runner, progress=not args.quiet)
             study = load_study(args.file, out=args.out, tuning="run", run=run)
             summary = run_study(study, out=args.out, executor=runner, progress=not args.quiet)
@@ -89,6 +94,11 @@ def register(sub: Any) -> None:
     p.add_argument("--executor", help="executor plugin: inprocess, pool (default), dask")
     p.add_argument("--workers", type=int, help="worker count (default: all cores)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="existing Dask scheduler")
+    p.add_argument(
+        "--allow-scheduler-from-file",
+        action="store_true",
+        help="connect to the study file's [executor] scheduler (refused without this flag)",
+    )
     p.add_argument("--out", help="output folder (default: [study] out, beside the file)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_run)

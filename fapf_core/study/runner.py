@@ -18,6 +18,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from ..errors import ConfigError
 from ..registry import get_registry
 from .executor import Executor, Lost, open_executor
 from .expand import Study
@@ -66,10 +67,24 @@ def config_row(study: Study, trial: Trial) -> dict[str, Any]:
 
 
 def make_executor(
-    study: Study, name: str | None, workers: int | None, scheduler: str | None
+    study: Study,
+    name: str | None,
+    workers: int | None,
+    scheduler: str | None,
+    allow_file_scheduler: bool = False,
 ) -> Executor:
-    """The executor the CLI options (or else the study file) ask for."""
+    """The executor the CLI options (or else the study file) ask for.
+
+    A study file is data: its ``[executor] scheduler`` (an address fapf would connect to) is
+    used only when the caller allows it (--allow-scheduler-from-file) or names one itself."""
     settings = study.spec.executor
+    if settings.scheduler and not scheduler and not allow_file_scheduler:
+        raise ConfigError(
+            str(study.path),
+            "executor.scheduler",
+            f"a study file does not make fapf connect to {settings.scheduler!r} on its own: "
+            "pass --scheduler ADDRESS, or --allow-scheduler-from-file to use this one",
+        )
     return open_executor(
         name or ("dask" if scheduler else settings.name),
         settings.workers if workers is None else workers,

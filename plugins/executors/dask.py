@@ -10,7 +10,10 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
+from fapf_core.errors import ConfigError
 from fapf_core.study.executor import Executor
+
+CONNECT_TIMEOUT = "10s"  # to an existing scheduler: an unreachable address fails this fast
 
 
 class DaskExecutor(Executor):
@@ -32,8 +35,14 @@ class DaskExecutor(Executor):
         from distributed import Client, LocalCluster
 
         if self.client is None:
-            if self.params.scheduler:  # type: ignore[attr-defined]
-                self.client = Client(self.params.scheduler)  # type: ignore[attr-defined]
+            address = self.params.scheduler  # type: ignore[attr-defined]
+            if address:
+                try:
+                    self.client = Client(address, timeout=CONNECT_TIMEOUT)
+                except OSError as exc:
+                    raise ConfigError(
+                        "--scheduler", address, f"no Dask scheduler answers there ({exc})"
+                    ) from None
             else:
                 self.cluster = LocalCluster(
                     n_workers=self.workers,
