@@ -66,6 +66,14 @@ def load_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
                 "unknown key; a role table holds 'name' and 'params'",
             )
         out[role] = {"name": table.get("name"), "params": dict(table.get("params", {}))}
+    if not out:
+        found = ", ".join(data) or "nothing"
+        raise ConfigError(
+            str(path),
+            "",
+            f"not a parameter file: it holds {found}; expected one or more of "
+            f"{', '.join(f'[{role}]' for role in ROLES)} (as `fapf tune` writes them)",
+        )
     return out
 
 

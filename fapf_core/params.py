@@ -125,9 +125,10 @@ def tunable_specs(model: type[Params], names: Sequence[str] | None = None) -> li
     for name in names:
         if name not in specs:
             known = did_you_mean(name, specs)
-            raise ConfigError(model.__name__, name, f"unknown parameter{known}; tunable: {tunable}")
+            reason = f"unknown parameter {name!r}{known}; tunable: {tunable}"
+            raise ConfigError(model.__name__, name, reason)
         if not searchable(specs[name]):
-            reason = "not a number with both bounds (lo, hi) to search between"
+            reason = f"{name!r} is not a number with both bounds (lo, hi) to search between"
             raise ConfigError(model.__name__, name, f"{reason}; tunable: {tunable}")
     return [specs[n] for n in names]
 

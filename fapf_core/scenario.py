@@ -156,7 +156,9 @@ def _obstacle_at(sc: Scenario, point: Point) -> str:
     for i, c in enumerate(sc.circles):
         if np.hypot(*(p - c.center)) < c.radius:
             return f"circles[{i}]"
-    shapes = [(f"polygons[{i}]", np.asarray(q.vertices, float)) for i, q in enumerate(sc.polygons)]
+    shapes: list[tuple[str, np.ndarray | None]] = [
+        (f"polygons[{i}]", np.asarray(q.vertices, float)) for i, q in enumerate(sc.polygons)
+    ]
     shapes += [(f"walls[{i}]", wall_polygon(w)) for i, w in enumerate(sc.walls)]
     for name, shape in shapes:
         if shape is not None and _contains(shape, p):

@@ -77,3 +77,38 @@ def test_a_scheduler_address_in_a_study_file_needs_the_callers_consent(tmp_path,
     assert main(["study", "run", str(path), "--allow-scheduler-from-file"]) == 2
     err = capsys.readouterr().err
     assert "--scheduler: tcp://127.0.0.1:9: no Dask scheduler answers there" in err
+
+
+SCHEME = '[schemes.X]\nplanner = "apf"\ncontroller = "pid"\n'
+TUNE = SCHEME + '[schemes.X.tune]\nparams = ["controller.{name}"]\noptimizer = "{optimizer}"\n'
+
+
+@pytest.mark.parametrize(
+    ("extra", "key", "reason"),
+    [
+        (SCHEME + 'params_file = "nope.toml"\n', "schemes.X.params_file", "file not found"),
+        (
+            SCHEME + 'params_file = "study.toml"\n',
+            "schemes.X.params_file",
+            "not a parameter file: it holds study, output, executor",
+        ),
+        (
+            TUNE.format(name="kp_velocity", optimizer="psoo"),
+            "schemes.X.tune.optimizer",
+            "unknown optimizer 'psoo' (did you mean 'pso'?)",
+        ),
+        (
+            TUNE.format(name="kp_v", optimizer="pso"),
+            "schemes.X.tune.params",
+            "unknown parameter 'kp_v'",
+        ),
+    ],
+)
+def test_files_and_names_a_scheme_refers_to_are_checked_with_the_key(
+    tmp_path, capsys, extra, key, reason
+):
+    path = write_study(tmp_path, extra)
+    assert main(["study", "run", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: {key}: " in err and reason in err, err
+    assert not (tmp_path / "results").exists()

@@ -156,7 +156,10 @@ def _scheme_trials(
     file, spec = str(study.path), study.spec
     from_file: dict[str, dict[str, Any]] = {}
     if scheme.params_file:
-        from_file = load_params_file(study.path.parent / scheme.params_file)
+        try:
+            from_file = load_params_file(study.path.parent / scheme.params_file)
+        except ConfigError as exc:
+            raise ConfigError(file, f"schemes.{label}.params_file", str(exc)) from None
     names = _plugin_names(label, scheme, from_file, file)
     base: dict[str, dict[str, Any]] = {role: {} for role in ROLES}
     origin: dict[tuple[str, str], str] = {}

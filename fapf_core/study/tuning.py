@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 from ..build import load_params_file
-from ..errors import ConfigError
+from ..errors import ConfigError, PluginError
 from ..registry import get_registry
 
 if TYPE_CHECKING:
@@ -75,6 +75,7 @@ def tuned_params(
     untuned (to validate everything else before anything runs); "read" refuses a missing file.
     """
     _stage_scenarios(study, label, scheme)
+    _stage_optimizer(study, label, scheme)
     path = tuned_file(study, label, out)
     if not path.exists():
         if mode == "skip":
@@ -110,6 +111,15 @@ def _stage_scenarios(study: Study, label: str, scheme: Scheme) -> list[str]:
     return scheme.tune.scenarios or names
 
 
+def _stage_optimizer(study: Study, label: str, scheme: Scheme) -> Any:
+    """The stage's optimiser class, checked to be installed."""
+    assert scheme.tune is not None
+    try:
+        return get_registry().get("optimizer", scheme.tune.optimizer)
+    except PluginError as exc:
+        raise ConfigError(str(study.path), f"schemes.{label}.tune.optimizer", str(exc)) from None
+
+
 def _run_stage(
     study: Study,
     label: str,
@@ -125,7 +135,7 @@ def _run_stage(
     assert stage is not None
     scenarios = _stage_scenarios(study, label, scheme)
     by_label = dict(study.scenarios)
-    optimizer = get_registry().get("optimizer", stage.optimizer)
+    optimizer = _stage_optimizer(study, label, scheme)
     size = stage.settings.get(
         optimizer.size_field, optimizer.Params.model_fields[optimizer.size_field].default
     )
