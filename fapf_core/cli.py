@@ -42,6 +42,23 @@ def cmd_plugins(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_check(args: argparse.Namespace) -> int:
+    """Run the conformance check on a distribution's plugins or on one: 1 if any fails."""
+    from .conformance import plugin_problems, select_plugins
+
+    plugins, spec = select_plugins(args.target)
+    failed = 0
+    for info in plugins:
+        problems = plugin_problems(info.kind, info.cls, spec=spec)
+        failed += bool(problems)
+        verdict = "FAIL" if problems else "pass"
+        print(f"{verdict}  {info.kind}.{info.name}  ({info.distribution} {info.version})")
+        for problem in problems:
+            print(f"      - {problem}")
+    print(f"{len(plugins) - failed} of {len(plugins)} plugins pass the conformance check")
+    return 1 if failed else 0
+
+
 def cmd_scenarios(args: argparse.Namespace) -> int:
     """List the built-in scenarios."""
     for name in builtin_scenarios():
@@ -130,6 +147,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--kind", choices=sorted(BASES))
     p.add_argument("--brief", action="store_true", help="one line per plugin")
     p.set_defaults(func=cmd_plugins)
+
+    p = sub.add_parser("check", help="run the conformance check on installed plugins")
+    p.add_argument(
+        "target",
+        metavar="DIST_OR_NAME",
+        help="a distribution (all its plugins: fapf-vortex), KIND.NAME (planner.fapf), a name "
+        "only one plugin has (vortex), or a scenario source with a reference (barn:0-2)",
+    )
+    p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(func=cmd_scenarios)
