@@ -266,11 +266,11 @@ def _scenarios_problems(found: Any, spec: str) -> list[str]:
     for label, sc in found:
         x0, y0, x1, y1 = sc.bounds
         start, goal = np.array(sc.start.pose[:2]), np.array(sc.goal.position)
-        for what, (x, y) in (("start", start), ("goal", goal)):
-            if not (x0 <= x <= x1 and y0 <= y <= y1):
-                problems.append(f"{call}: {label} has its {what} {(x, y)} outside its bounds")
+        for what, point in (("start", start), ("goal", goal)):
+            if not (x0 <= point[0] <= x1 and y0 <= point[1] <= y1):
+                problems.append(f"{call}: {label} has its {what} {show(point)} outside its bounds")
         if World.from_scenario(sc).clearance(start[None], 0.0)[0] <= 0:
-            problems.append(f"{call}: {label} starts inside an obstacle at {tuple(start)}")
+            problems.append(f"{call}: {label} starts inside an obstacle at {show(start)}")
     return problems
 
 

@@ -228,33 +228,35 @@ def _run_problems(loop: Loop, params: list[dict[str, Any]]) -> list[str]:
         return [f"run alone, {_explain(f, alone_params, alone_seeds)}" for f in found]
     episode = f"episode {MIDDLE} (seed {SEEDS[MIDDLE]}; {_values(params[MIDDLE])})"
     again, _ = loop.run(alone_params, alone_seeds)
-    diff = _first_difference(alone, 0, again)
+    diff = _first_difference(alone, 0, again, ("the first time", "the second"))
     if diff:
         return [
             f"not deterministic: {episode} run twice gives different outputs, first at {diff}; "
-            "draw random numbers from self.rng (seeded per episode), never from global state"
+            "take random numbers only from generators seeded by self.seeds (fapf_core.noise), "
+            "never from unseeded or global ones"
         ]
-    diff = _first_difference(record, MIDDLE, alone)
+    diff = _first_difference(record, MIDDLE, alone, ("in the batch", "alone"))
     if diff:
         return [
-            f"batch-dependent: {episode} gives other outputs alone than in a batch of {BATCH} "
-            f"differing episodes, first at {diff}; an episode's outputs must depend only on its "
-            "own parameters (self.p.x[b]), seed and observations (row b), never on other rows"
+            f"batch-dependent: {episode} gives other outputs in a batch of {BATCH} differing "
+            f"episodes than alone, first at {diff}; an episode's outputs must depend only on its "
+            "own parameters (self.p.x[b], not self.p.x[0]), seed and observations: no reductions "
+            "across the batch, no generator shared by the batch (self.rng) for per-episode noise"
         ]
     return []
 
 
-def _first_difference(a: Record, index: int, alone: Record) -> str | None:
-    """Where episode `index` of `a` first differs from the single episode of `alone`."""
-    for step, (row, row_alone) in enumerate(zip(a, alone, strict=False)):
-        for name, value in row.items():
-            other = row_alone.get(name)
-            if other is None or not identical(value[index], other[0]):
-                shown = "missing" if other is None else show(other[0])
-                gap = "" if other is None else _gap(value[index], other[0])
-                return f"step {step}, {name}: {shown} alone, {show(value[index])} in the batch{gap}"
-    if len(a) != len(alone):
-        return f"the end: {len(alone)} steps alone, {len(a)} in the batch"
+def _first_difference(a: Record, index: int, b: Record, names: tuple[str, str]) -> str | None:
+    """Where episode `index` of run `a` first differs from the one episode of run `b`."""
+    for step, (row_a, row_b) in enumerate(zip(a, b, strict=False)):
+        for name, value in row_a.items():
+            x, y = value[index], row_b.get(name)
+            if y is None or not identical(x, y[0]):
+                shown = "nothing" if y is None else show(y[0])
+                gap = "" if y is None else _gap(x, y[0])
+                return f"step {step}, {name}: {show(x)} {names[0]}, {shown} {names[1]}{gap}"
+    if len(a) != len(b):
+        return f"the end: {len(a)} steps {names[0]}, {len(b)} {names[1]}"
     return None
 
 

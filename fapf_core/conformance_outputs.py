@@ -53,7 +53,7 @@ class _Checks:
         """An ndarray of `shape` (None: any length) and `dtype`; finite when float."""
         if not isinstance(value, np.ndarray):
             return self.fail(name, f"must be a numpy array, got {type(value).__name__}")
-        wanted = "(" + ", ".join("K" if n is None else str(n) for n in shape) + ")"
+        wanted = str(tuple("K" if n is None else n for n in shape)).replace("'", "")
         fits = len(value.shape) == len(shape)
         if not fits or any(
             n is not None and n != m for n, m in zip(shape, value.shape, strict=True)
@@ -84,7 +84,8 @@ def show(value: Any) -> str:
     value = np.asarray(value)
     if value.ndim == 0:
         return f"{value.item():.6g}" if value.dtype.kind == "f" else str(value.item())
-    return np.array2string(value, precision=6, separator=", ", threshold=8)
+    number = {"float_kind": lambda v: f"{v:.6g}"}
+    return np.array2string(value, separator=", ", threshold=8, formatter=number)  # type: ignore[arg-type]
 
 
 def _context(c: _Checks, ctx: Any, _: Any, dt: float) -> None:
