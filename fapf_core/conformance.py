@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .conformance_loop import closed_loop_problems, variants
+from .conformance_loop import closed_loop_problems, format_values, variants
 from .conformance_outputs import show
 from .errors import ConfigError, FapfError, PluginError, did_you_mean
 from .interfaces import OptimizeResult
@@ -93,10 +93,6 @@ def _declaration_problems(kind: str, cls: Any) -> list[str]:
     return problems
 
 
-def _values(values: dict[str, Any]) -> str:
-    return ", ".join(f"{k}={v!r}" for k, v in values.items())
-
-
 def _bowl(x: np.ndarray) -> np.ndarray:
     """A quadratic bowl over the box, lowest off its centre: (N, D) points -> (N,) fitness."""
     span = UPPER - LOWER
@@ -106,7 +102,7 @@ def _bowl(x: np.ndarray) -> np.ndarray:
 def _optimizer_problems(cls: Any) -> list[str]:
     problems: list[str] = []
     for variant in variants(cls.Params):
-        label = f"with {_values(variant)}: " if variant else ""
+        label = f"with {format_values(variant)}: " if variant else ""
         asked, found = _optimize(cls, variant)
         if not found:
             again, _ = _optimize(cls, variant)
@@ -165,14 +161,15 @@ def _points_problem(x: Any) -> str | None:
 def _result_problems(result: Any, asked: list[np.ndarray], best: float) -> list[str]:
     if not isinstance(result, OptimizeResult):
         return [f"result() must return a fapf_core.OptimizeResult, got {result!r:.80}"]
-    if _points_problem(np.asarray(result.x, dtype=float).reshape(1, -1)) or result.x.ndim != 1:
-        return [f"result().x = {show(result.x)} must be one point ({len(LOWER)},) inside the box"]
+    x = np.asarray(result.x, dtype=float)
+    if x.ndim != 1 or _points_problem(x[None]):
+        return [f"result().x = {show(x)} must be one point ({len(LOWER)},) inside the box"]
     problems = []
-    fun = float(_bowl(result.x[None])[0])
     if result.fun != best:
         problems.append(f"result().fun = {result.fun}, but the best fitness told was {best}")
-    if not np.isclose(fun, result.fun, rtol=1e-12, atol=0.0):
-        problems.append(f"result().x has fitness {fun}, not result().fun = {result.fun}")
+    at_x = float(_bowl(x[None])[0])
+    if not np.isclose(at_x, result.fun, rtol=1e-12, atol=0.0):
+        problems.append(f"result().x has fitness {at_x}, not result().fun = {result.fun}")
     counts = (result.evaluations, result.iterations)
     told = (sum(len(x) for x in asked), len(asked))
     if counts != told:
@@ -183,19 +180,19 @@ def _result_problems(result: Any, asked: list[np.ndarray], best: float) -> list[
     return problems
 
 
-class TaskFailed(Exception):
+class _TaskFailed(Exception):
     """What the executor check's failing task raises; the executor must hand it on."""
 
 
-def square(x: int) -> int:
+def _square(x: int) -> int:
     """The executor check's task (module level, so that worker processes can import it)."""
     return x * x
 
 
-def fail_on_three(x: int) -> int:
+def _fail_on_three(x: int) -> int:
     """A task that fails for x == 3."""
     if x == 3:
-        raise TaskFailed("task 3 fails on purpose")
+        raise _TaskFailed("task 3 fails on purpose")
     return x
 
 
@@ -205,16 +202,16 @@ def _executor_problems(cls: Any) -> list[str]:
     try:
         with cls(build_params(cls.Params, values, source=cls.name)) as executor:
             for tasks in ([0, 1, 2, 3, 4, 5], [6, 7], []):
-                got = sorted(executor.run(square, tasks))
-                if got != [square(t) for t in tasks]:
+                got = sorted(executor.run(_square, tasks))
+                if got != [_square(t) for t in tasks]:
                     problems.append(
                         f"run(fn, {tasks}) gave {got}: expected fn(task) once for each task "
                         "(in any order), on every run of the same executor"
                     )
             try:
-                list(executor.run(fail_on_three, [1, 2, 3, 4]))
+                list(executor.run(_fail_on_three, [1, 2, 3, 4]))
                 problems.append("run() swallowed the exception of a failing task")
-            except TaskFailed:
+            except _TaskFailed:
                 pass
     except Exception as exc:
         problems.append(f"raised {type(exc).__name__}: {exc}")

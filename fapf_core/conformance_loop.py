@@ -149,13 +149,15 @@ class Loop:
         ref = self._call("planner", "plan", planner.plan, obs)
         self._check("planner", "plan", ref, ctx, row)
         self._unchanged("planner", "plan", seen, obs)
+        planned = outputs(ref)
         cmd = self._call("controller", "control", controller.control, ref, obs)
         self._check("controller", "control", cmd, ctx, row)
         self._unchanged("controller", "control", seen, obs)
+        self._unchanged("controller", "control", planned, ref)
         self._call("robot", "act", robot.act, cmd)
         self._check("robot", "truth", self._call("robot", "truth", robot.truth), ctx, row)
         if record and row.keys() != record[-1].keys():
-            changed = sorted(row.keys() ^ record[-1].keys())
+            changed = sorted(name.partition(" ")[2] for name in row.keys() ^ record[-1].keys())
             what = "appear in some steps only: give the same extras every step"
             raise _Stop([Finding("plan()", ", ".join(changed), what)])
         record.append(row)
@@ -171,11 +173,11 @@ class Loop:
         if row is not None:
             row.update({f"{method}() {name}": a for name, a in outputs(value).items()})
 
-    def _unchanged(self, role: str, method: str, seen: dict[str, np.ndarray], obs: Any) -> None:
-        """The tested plugin must not write to the observation (the controller reads it next)."""
+    def _unchanged(self, role: str, method: str, seen: dict[str, np.ndarray], value: Any) -> None:
+        """The tested plugin must not write to its inputs (the next plugin reads them too)."""
         if role == self.kind:
-            after = outputs(obs)
-            changed = [name for name, a in seen.items() if not identical(a, after[name])]
+            after = outputs(value)
+            changed = [name for name, a in seen.items() if not identical(a, after.get(name, a[:0]))]
             if changed:
                 what = "was modified: plugins must not write to their inputs"
                 raise _Stop([Finding(f"{method}()", name, what) for name in changed])
@@ -207,7 +209,7 @@ def closed_loop_problems(kind: str, cls: Any) -> list[str]:
     loop, rng = Loop(kind, cls), np.random.default_rng(0)
     problems: list[str] = []
     for variant in variants(cls.Params):
-        label = f"with {_values(variant)}: " if variant else ""
+        label = f"with {format_values(variant)}: " if variant else ""
         try:
             params = [variant] + [draw(cls.Params, variant, rng) for _ in range(BATCH - 1)]
         except ConfigError as exc:
@@ -226,7 +228,7 @@ def _run_problems(loop: Loop, params: list[dict[str, Any]]) -> list[str]:
     alone, found = loop.run(alone_params, alone_seeds)
     if found:
         return [f"run alone, {_explain(f, alone_params, alone_seeds)}" for f in found]
-    episode = f"episode {MIDDLE} (seed {SEEDS[MIDDLE]}; {_values(params[MIDDLE])})"
+    episode = f"episode {MIDDLE} (seed {SEEDS[MIDDLE]}; {format_values(params[MIDDLE])})"
     again, _ = loop.run(alone_params, alone_seeds)
     diff = _first_difference(alone, 0, again, ("the first time", "the second"))
     if diff:
@@ -276,15 +278,16 @@ def _explain(f: Finding, params: list[dict[str, Any]], seeds: list[int]) -> str:
     text = " ".join(part for part in (f.call, f.output, f.what) if part)
     step = "" if f.step is None else f"step {f.step}, "
     if f.episode is not None:
-        values = _values(params[f.episode]) or "default parameters"
+        values = format_values(params[f.episode]) or "default parameters"
         where = f"episode {f.episode} of {len(seeds)}: seed {seeds[f.episode]}, {values}"
         return f"{text} ({step}{where})"
-    episodes = "; ".join(f"[{_values(p) or 'defaults'}]" for p in params)
+    episodes = "; ".join(f"[{format_values(p) or 'defaults'}]" for p in params)
     batch = f"a batch of {len(seeds)} episodes with seeds {seeds}" if len(seeds) > 1 else "alone"
     return f"{text} ({step}{batch}, parameters {episodes})"
 
 
-def _values(values: dict[str, Any]) -> str:
+def format_values(values: dict[str, Any]) -> str:
+    """Parameter values as a message shows them: name=value, numbers to 6 digits."""
     return ", ".join(
         f"{k}={show(v) if isinstance(v, float) else repr(v)}" for k, v in values.items()
     )

@@ -148,6 +148,14 @@ class Overdriven(PIDController):
         return Command(np.tile(2 * self.ctx.spec.tau_max[:, None], 2), "torque")
 
 
+class ClampsTheReference(PIDController):
+    name = "clamps_the_reference"
+
+    def control(self, ref: Reference, obs: Observation) -> Command:
+        np.minimum(ref.v, 0.3, out=ref.v)  # the recorded reference is no longer the planner's
+        return super().control(ref, obs)
+
+
 class SharedTorque(PIDController):
     name = "shared_torque"
 

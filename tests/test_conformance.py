@@ -73,7 +73,7 @@ def test_extras_of_the_wrong_shape_or_in_some_steps_only_are_refused():
     message = refusal("planner", bp.WrongExtras)
     assert "plan() Reference.extras['distance'] has shape (3, 1), expected (3,) (B = 3)" in message
     message = refusal("planner", bp.SometimesExtras)
-    assert "plan() plan() Reference.extras['distance'] appear in some steps only" in message
+    assert "plan() Reference.extras['distance'] appear in some steps only" in message
 
 
 def test_each_text_choice_runs_and_a_failing_one_is_named():
@@ -104,8 +104,9 @@ def test_a_plugin_that_writes_to_its_observation_is_refused():
         (bp.DividesBySpeed, "control() Command.values = [inf, inf] is not finite (step 0"),
         (bp.Transposed, "control() Command.values has shape (2, 3), expected (3, 2) (B = 3)"),
         (bp.SharedTorque, "batch-dependent: episode 1 (seed 12; kp_velocity="),
+        (bp.ClampsTheReference, "control() Reference.v was modified: plugins must not write"),
     ],
-    ids=["over the limit", "not finite", "transposed", "batch-dependent"],
+    ids=["over the limit", "not finite", "transposed", "batch-dependent", "writes its input"],
 )
 def test_broken_controllers_are_refused(cls, expected):
     assert expected in refusal("controller", cls)
