@@ -55,9 +55,7 @@ class _Checks:
             return self.fail(name, f"must be a numpy array, got {type(value).__name__}")
         wanted = str(tuple("K" if n is None else n for n in shape)).replace("'", "")
         fits = len(value.shape) == len(shape)
-        if not fits or any(
-            n is not None and n != m for n, m in zip(shape, value.shape, strict=True)
-        ):
+        if not fits or any(n not in (None, m) for n, m in zip(shape, value.shape, strict=True)):
             return self.fail(name, f"has shape {value.shape}, expected {wanted} (B = {self.batch})")
         kind = value.dtype.kind
         ok = {"float": kind == "f", "bool": kind == "b", "number": kind in "biuf"}[dtype]
@@ -134,7 +132,9 @@ def _reference(c: _Checks, ref: Any, ctx: Context, _: float) -> None:
     b, v_max = c.batch, ctx.spec.v_max
     if c.array("Reference.v", ref.v, (b,), "float"):
         too_fast = np.abs(ref.v) > v_max * (1 + TOLERANCE)
-        c.where("Reference.v", ref.v, too_fast, lambda e: f"exceeds ctx.spec.v_max = {v_max[e]}")
+        c.where(
+            "Reference.v", ref.v, too_fast, lambda e: f"exceeds ctx.spec.v_max = {v_max[e]:.6g}"
+        )
     if c.array("Reference.theta", ref.theta, (b,), "float"):
         c.wrapped("Reference.theta", ref.theta)
     if not isinstance(ref.extras, dict):
