@@ -57,12 +57,19 @@ def variants(model: type[Params]) -> list[dict[str, Any]]:
     return out
 
 
-def draw(model: type[Params], fixed: dict[str, Any], rng: np.random.Generator) -> dict[str, Any]:
+def draw(
+    model: type[Params],
+    fixed: dict[str, Any],
+    rng: np.random.Generator,
+    uniform: tuple[str, ...] = (),
+) -> dict[str, Any]:
     """A parameter set within the declared bounds: numbers with both bounds drawn uniformly
-    (integers as integers), booleans at random; the rest from `fixed` or the defaults."""
+    (integers as integers), booleans at random; the rest, and the `uniform` ones a batch must
+    share, from `fixed` or the defaults."""
     error = None
+    specs = [spec for spec in describe(model) if spec.name not in uniform]
     for _ in range(20):  # a model may refuse some combinations (checks across fields)
-        drawn = {spec.name: _random(model, spec, rng) for spec in describe(model)}
+        drawn = {spec.name: _random(model, spec, rng) for spec in specs}
         values = {k: v for k, v in drawn.items() if v is not None} | fixed
         try:
             build_params(model, values, source=model.__name__)
@@ -211,7 +218,9 @@ def closed_loop_problems(kind: str, cls: Any) -> list[str]:
     for variant in variants(cls.Params):
         label = f"with {format_values(variant)}: " if variant else ""
         try:
-            params = [variant] + [draw(cls.Params, variant, rng) for _ in range(BATCH - 1)]
+            uniform = tuple(getattr(cls, "batch_uniform", ()))
+            drawn = [draw(cls.Params, variant, rng, uniform) for _ in range(BATCH - 1)]
+            params = [variant, *drawn]
         except ConfigError as exc:
             return [str(exc)]
         problems.extend(label + p for p in _run_problems(loop, params))

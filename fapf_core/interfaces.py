@@ -134,6 +134,10 @@ class Plugin(ABC):
 class BatchPlugin(Plugin):
     """A plugin built with B parameter sets; `self.p` holds them stacked as (B,) arrays."""
 
+    #: numeric parameters every episode of one batch must share (like every text parameter):
+    #: a study batches only trials equal in these, and the conformance check keeps them equal
+    batch_uniform: ClassVar[tuple[str, ...]] = ()
+
     def __init__(self, params: Any = None, *, seed: int | Sequence[int] = 0) -> None:
         self.params: list[Params] = coerce_params(type(self).Params, params, source=self.name)
         self.p = stack(self.params)

@@ -405,3 +405,18 @@ def test_dask_executor_joins_an_existing_cluster_by_address(tmp_path, reference)
     assert summary.ran == 16
     table = fapf_core.load_study(tmp_path / "remote")
     pd.testing.assert_frame_equal(comparable(table), comparable(reference[1]))
+
+
+def test_a_sweep_of_a_batch_uniform_parameter_runs_in_separate_rollouts(tmp_path):
+    """The fuzzy controller's output grid (steepness, resolution) is shared by its batch: a
+    study sweeping them must not put two values in one rollout."""
+    extra = """
+    [schemes.FAPF-FC.sweep.grid]
+    controller.resolution = [101, 201]
+    """
+    study = load_study_file(write_study(tmp_path, extra))
+    summary = run_study(study, progress=False)
+    table = fapf_core.load_study(study.path)
+    fc = table[table["scheme"] == "FAPF-FC"]
+    assert summary.failed == 0 and len(fc) == 16
+    assert sorted(set(fc["controller.resolution"])) == [101, 201]

@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from ..registry import get_registry
 from ..scenario import Scenario
 
 ID_LENGTH = 16  # hex digits of sha256: collisions are negligible for any realistic study
@@ -55,9 +56,16 @@ def trial_id(
 
 def batch_key(trial: Trial) -> str:
     """Trials with equal keys may share one rollout: same plugins, scenario and every
-    non-numeric parameter (strings such as planner `knowledge` or robot `model`, tuples)."""
+    non-numeric parameter (strings such as planner `knowledge` or robot `model`, tuples), and
+    the numeric ones a plugin declares `batch_uniform` (the fuzzy controller's grid size)."""
+    reg = get_registry()
     fixed = {
-        role: {k: v for k, v in values.items() if not isinstance(v, (int, float, bool))}
+        role: {
+            k: v
+            for k, v in values.items()
+            if not isinstance(v, (int, float, bool))
+            or k in getattr(reg.get(role, trial.plugins[role]), "batch_uniform", ())
+        }
         for role, values in trial.params.items()
     }
     scenario = trial.scenario.model_dump(mode="json")

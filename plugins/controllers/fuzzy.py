@@ -92,6 +92,7 @@ class FuzzyController(Controller):
     name = "fuzzy"
     summary = "Two fuzzy PD controllers (velocity, azimuth), 24 tunable parameters, wheel torques"
     Params = FuzzyParams
+    batch_uniform = ("steepness", "resolution")  # they shape the output grid all items share
 
     def build(self, role: str) -> Mamdani:
         """The FLC of one role, batch B (to plot or inspect); `flc` evaluates both at once."""
