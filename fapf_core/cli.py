@@ -8,16 +8,18 @@ import warnings
 from collections.abc import Sequence
 from typing import Any
 
-from . import __version__
+from . import __version__, cli_args
 from .build import ROLES, load_params_file, make, parse_overrides
 from .episode import LoopSettings, run_episode
 from .errors import ConfigError, FapfError
 from .interfaces import Robot
+from .limits import MAX_SEED, check_steps
 from .params import describe
 from .registry import BASES, get_registry
 from .scenario import Scenario, builtin_scenarios, load_scenario
 
 EXIT_USAGE = 2
+OUTPUT_OPTIONS = ("plot", "animate", "trajectory", "frames")
 
 
 def _fmt_bound(value: Any) -> str:
@@ -96,9 +98,15 @@ def _one_scenario(ref: str) -> Scenario:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """Run one episode (or --batch copies with consecutive seeds) and print its metrics."""
+    cli_args.check_outputs({key: getattr(args, key) for key in OUTPUT_OPTIONS})
     scenario = _one_scenario(args.scenario)
+    too_long = check_steps(scenario.time_limit, args.dt)
+    if too_long:
+        raise ConfigError("--dt", str(args.dt), f"scenario {scenario.name}: {too_long}")
     roles = _roles(args)
     seeds = [args.seed + i for i in range(args.batch)]
+    if seeds[-1] > MAX_SEED:
+        raise ConfigError("--seed", str(args.seed), f"seed + batch - 1 exceeds {MAX_SEED}")
     plugins = {
         role: make(kind, roles[role]["name"], [roles[role]["params"]] * args.batch, seed=seeds)
         for role, kind in (("robot", "robot"), ("planner", "planner"), ("controller", "controller"))
@@ -181,9 +189,11 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE",
         help="parameter file as written by `fapf tune` (repeatable)",
     )
-    p.add_argument("--seed", type=int, default=0, help="episode seed (sensor noise)")
-    p.add_argument("--batch", type=int, default=1, help="episodes with seeds seed, seed+1, ...")
-    p.add_argument("--dt", type=float, default=0.05, help="control period, s")
+    p.add_argument("--seed", type=cli_args.seed, default=0, help="episode seed (sensor noise)")
+    p.add_argument(
+        "--batch", type=cli_args.batch, default=1, help="episodes with seeds seed, seed+1, ..."
+    )
+    p.add_argument("--dt", type=cli_args.period, default=0.05, help="control period, s")
     p.add_argument("--plot", metavar="PNG", help="write the map and time-series figure")
     p.add_argument("--animate", metavar="GIF", help="write an animation")
     p.add_argument("--trajectory", metavar="PARQUET", help="write the trajectory table")
@@ -203,8 +213,6 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if getattr(args, "batch", 1) < 1 or getattr(args, "dt", 1.0) <= 0:
-        parser.error("--batch must be >= 1 and --dt > 0")
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning
         try:

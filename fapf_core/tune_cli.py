@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from . import cli_args
 from .build import parse_overrides, parse_value
 from .errors import ConfigError
 
@@ -44,7 +45,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--optimizer", default="pso", help="optimiser plugin name (default pso)")
     p.add_argument("--iterations", type=int, help="optimiser iterations (its default otherwise)")
-    p.add_argument("--seed", type=int, default=0, help="optimiser seed (default 0)")
+    p.add_argument("--seed", type=cli_args.seed, default=0, help="optimiser seed (default 0)")
     p.add_argument(
         "--executor",
         help="run the rollouts on an executor plugin, e.g. pool (default: in this process; "

@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 import faulthandler
 import sys
+from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
+from ..errors import ConfigError
 from .expand import load_study
 from .runner import make_executor, run_study
 from .store import load_study as load_table
@@ -20,6 +22,8 @@ EXIT_INTERRUPTED = 130
 def cmd_run(args: argparse.Namespace) -> int:
     """Validate the whole study, then run its tuning stages and its pending trials on one
     executor."""
+    if args.out and Path(args.out).exists() and not Path(args.out).is_dir():
+        raise ConfigError("--out", args.out, "is a file; give a folder for the study's results")
     checked = load_study(args.file, out=args.out, tuning="skip")  # every error before any run
     if sys.__stderr__ is not None:  # a plugin's segfault prints where it happened, not "-11"
         faulthandler.enable(sys.__stderr__)
