@@ -7,31 +7,28 @@ from pathlib import Path as FilePath
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import Field, ValidationError, model_validator
 
 from .errors import ConfigError, did_you_mean
-from .tomlio import invalid, read_toml
+from .tomlio import DataModel, Integer, Number, invalid, read_toml
 
-Point = tuple[float, float]
-Positive = Annotated[float, Field(gt=0)]
+Point = tuple[Number, Number]
+Positive = Annotated[Number, Field(gt=0)]
 GRID_CELLS = "#."  # occupied, free
 
 
-class Model(BaseModel):
-    # allow_inf_nan=False: a NaN or infinite coordinate or radius would make an obstacle vanish
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-
-class Motion(Model):
+class Motion(DataModel):
     """How a moving obstacle or goal moves: along waypoints, or a seeded random walk."""
 
     kind: Literal["waypoints", "random_walk"]
-    speed: Annotated[float, Field(ge=0)] = Field(description="m/s")
+    speed: Annotated[Number, Field(ge=0)] = Field(description="m/s")
     waypoints: list[Point] = Field(default_factory=list)
     mode: Literal["once", "loop", "bounce"] = "bounce"
-    turn_std: Annotated[float, Field(ge=0)] = Field(0.5, description="rad/sqrt(s), random walk")
-    box: tuple[float, float, float, float] | None = Field(None, description="random walk limits")
-    seed: int = 0
+    turn_std: Annotated[Number, Field(ge=0)] = Field(0.5, description="rad/sqrt(s), random walk")
+    box: tuple[Number, Number, Number, Number] | None = Field(
+        None, description="random walk limits"
+    )
+    seed: Integer = 0
 
     @model_validator(mode="after")
     def _enough_waypoints(self) -> Motion:
@@ -42,12 +39,12 @@ class Motion(Model):
         return self
 
 
-class Circle(Model):
+class Circle(DataModel):
     center: Point
     radius: Positive
 
 
-class Polygon(Model):
+class Polygon(DataModel):
     vertices: list[Point] = Field(min_length=3)
 
     @model_validator(mode="after")
@@ -61,10 +58,10 @@ class Polygon(Model):
         return self
 
 
-class Wall(Model):
+class Wall(DataModel):
     start: Point
     end: Point
-    thickness: Annotated[float, Field(ge=0)] = 0.0
+    thickness: Annotated[Number, Field(ge=0)] = 0.0
 
     @model_validator(mode="after")
     def _has_length(self) -> Wall:
@@ -73,7 +70,7 @@ class Wall(Model):
         return self
 
 
-class Grid(Model):
+class Grid(DataModel):
     """Occupancy grid: rows of text, '#' occupied, top row first; cell (0, 0) at `origin`."""
 
     origin: Point = (0.0, 0.0)
@@ -100,29 +97,29 @@ class Grid(Model):
         return 0 <= r < len(self.rows) and 0 <= c < len(self.rows[r]) and self.rows[r][c] == "#"
 
 
-class Moving(Model):
+class Moving(DataModel):
     radius: Positive
     start: Point | None = None
     motion: Motion
 
 
-class Start(Model):
-    pose: tuple[float, float, float]
+class Start(DataModel):
+    pose: tuple[Number, Number, Number]
 
 
-class Goal(Model):
+class Goal(DataModel):
     position: Point
     tolerance: Positive = 0.15
     motion: Motion | None = None
 
 
-class Scenario(Model):
+class Scenario(DataModel):
     """One navigation task: world, obstacles, start, goal, limits."""
 
     name: str
     description: str = ""
     provenance: str = Field("", description="where the layout comes from (paper or ours)")
-    bounds: tuple[float, float, float, float]
+    bounds: tuple[Number, Number, Number, Number]
     time_limit: Positive = 120.0
     start: Start
     goal: Goal

@@ -38,7 +38,7 @@ def test_the_declared_tunables_are_the_default_and_any_bounded_number_may_be_nam
     assert len(tunable_specs(model)) == 6
     named = tunable_specs(model, ["integral_limit"])  # not declared tunable, but bounded
     assert [(s.name, s.tunable) for s in named] == [("integral_limit", False)]
-    with pytest.raises(ConfigError, match="output: not a number with both bounds"):
+    with pytest.raises(ConfigError, match="output: 'output' is not a number with both bounds"):
         tunable_specs(model, ["output"])
     with pytest.raises(ConfigError, match="unknown parameter.*did you mean 'kp_velocity'"):
         tunable_specs(model, ["kp_velcity"])

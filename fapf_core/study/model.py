@@ -20,11 +20,12 @@ from __future__ import annotations
 import re
 from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, StrictBool, field_validator, model_validator
+from pydantic import Field, StrictBool, field_validator, model_validator
 
 from ..limits import MAX_BATCH, MAX_SEED, MAX_TRIALS, MAX_WORKERS, MIN_DT
+from ..tomlio import DataModel, Integer, Number
 
-PositiveInt = Annotated[int, Field(ge=1)]
+PositiveInt = Annotated[Integer, Field(ge=1)]
 #: study names and scheme labels name files and folders: no path separators, no '..'
 SAFE_NAME = r"^[A-Za-z0-9][A-Za-z0-9_+\-]*(\.[A-Za-z0-9_+\-]+)*$"
 SAFE_HELP = "letters, digits, '_', '-', '+' and single inner dots, starting with a letter or digit"
@@ -37,17 +38,12 @@ def check_name(name: str) -> str:
     return name
 
 
-class Model(BaseModel):
-    # allow_inf_nan=False: dt = inf or timeout = inf would pass a gt=0 bound
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-
-class Distribution(Model):
+class Distribution(DataModel):
     """One random-sample axis: exactly one of uniform, log_uniform, integers, choice."""
 
-    uniform: tuple[float, float] | None = None
-    log_uniform: tuple[float, float] | None = None
-    integers: tuple[int, int] | None = Field(default=None, description="inclusive bounds")
+    uniform: tuple[Number, Number] | None = None
+    log_uniform: tuple[Number, Number] | None = None
+    integers: tuple[Integer, Integer] | None = Field(default=None, description="inclusive bounds")
     choice: list[Any] | None = None
 
     @model_validator(mode="after")
@@ -65,11 +61,11 @@ class Distribution(Model):
         return self
 
 
-class Sample(Model):
+class Sample(DataModel):
     """`n` random parameter sets drawn with `seed` (a numpy Generator, so reproducible)."""
 
     n: PositiveInt
-    seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
+    seed: Annotated[Integer, Field(ge=0, le=MAX_SEED)] = 0
     params: dict[str, Distribution]
 
     @model_validator(mode="before")
@@ -83,7 +79,7 @@ class Sample(Model):
         return data
 
 
-class Sweep(Model):
+class Sweep(DataModel):
     """Parameter variations: the product of `grid` axes and `zip` groups, times the samples."""
 
     grid: dict[str, Any] = Field(default_factory=dict, description="role.name = [values]")
@@ -91,25 +87,25 @@ class Sweep(Model):
     sample: Sample | None = None
 
 
-class Tune(Model):
+class Tune(DataModel):
     """A tuning stage whose best parameters feed this scheme's trials."""
 
     optimizer: str = "pso"
     params: list[str] = Field(description="role.name of the parameters to tune")
     scenarios: list[str] = Field(default_factory=list, description="default: the study's")
     budget: PositiveInt = Field(200, description="episodes per seed and scenario to spend")
-    seeds: list[int] = Field(default_factory=lambda: [0], description="noise seeds to tune on")
+    seeds: list[Integer] = Field(default_factory=lambda: [0], description="noise seeds to tune on")
     vary: dict[str, list[Any]] = Field(
         default_factory=dict, description="role.name -> values: tune over every combination"
     )
-    seed: int = 0
+    seed: Integer = 0
     settings: dict[str, Any] = Field(default_factory=dict, description="optimizer Params")
-    cap: float | None = Field(
+    cap: Number | None = Field(
         None, ge=1.0, description="adaptive capping factor (fapf tune --cap); none: off"
     )
 
 
-class Scheme(Model):
+class Scheme(DataModel):
     """A named combination of plugins (e.g. FAPF-FC = fapf planner + fuzzy controller)."""
 
     planner: str | None = None
@@ -121,12 +117,12 @@ class Scheme(Model):
     tune: Tune | None = None
 
 
-class StudyInfo(Model):
+class StudyInfo(DataModel):
     name: Annotated[str, Field(description="names the output folder")]
     description: str = ""
     scenarios: list[str] = Field(min_length=1)
-    seeds: list[Annotated[int, Field(ge=0, le=MAX_SEED)]] | None = None
-    replicates: Annotated[int, Field(ge=1, le=MAX_TRIALS)] | None = None
+    seeds: list[Annotated[Integer, Field(ge=0, le=MAX_SEED)]] | None = None
+    replicates: Annotated[Integer, Field(ge=1, le=MAX_TRIALS)] | None = None
     out: str | None = Field(default=None, description="output folder, relative to the study file")
 
     _name = field_validator("name")(check_name)
@@ -146,30 +142,32 @@ class StudyInfo(Model):
         return list(range(self.replicates or 1))
 
 
-class Loop(Model):
-    dt: Annotated[float, Field(ge=MIN_DT)] = 0.05
-    stall_time: Annotated[float, Field(gt=0)] = 20.0
-    stall_progress: Annotated[float, Field(ge=0)] = 0.25
+class Loop(DataModel):
+    dt: Annotated[Number, Field(ge=MIN_DT)] = 0.05
+    stall_time: Annotated[Number, Field(gt=0)] = 20.0
+    stall_progress: Annotated[Number, Field(ge=0)] = 0.25
 
 
-class Output(Model):
+class Output(DataModel):
     trajectories: StrictBool = Field(default=False, description="store the trajectory table")
     trajectory_stride: PositiveInt = Field(default=1, description="keep every n-th control period")
 
 
-class ExecutorSettings(Model):
+class ExecutorSettings(DataModel):
     name: str = "pool"
-    workers: Annotated[int, Field(ge=0, le=MAX_WORKERS)] = Field(
+    workers: Annotated[Integer, Field(ge=0, le=MAX_WORKERS)] = Field(
         default=0, description="0: all cores"
     )
     scheduler: str | None = Field(default=None, description="tcp://host:port of a Dask scheduler")
-    max_batch: Annotated[int, Field(ge=1, le=MAX_BATCH)] = Field(
+    max_batch: Annotated[Integer, Field(ge=1, le=MAX_BATCH)] = Field(
         default=32, description="episodes per rollout (a task)"
     )
-    timeout: Annotated[float, Field(gt=0)] | None = Field(default=None, description="s per rollout")
+    timeout: Annotated[Number, Field(gt=0)] | None = Field(
+        default=None, description="s per rollout"
+    )
 
 
-class StudyFile(Model):
+class StudyFile(DataModel):
     study: StudyInfo
     loop: Loop = Loop()
     output: Output = Output()
