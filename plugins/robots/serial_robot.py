@@ -1,4 +1,4 @@
-"""The physical robot: an Arduino Mega 2560 running firmware/fapf_mega, over any pyserial URL.
+"""The physical robot: an Arduino Mega 2560 running firmware/fapf_mega, over a serial device.
 
 Host mode: planner and controller run here; the board is sensors and actuators.  Each `act` sends
 one WHEEL_COMMAND (signed PWM duty, right first) and waits for the telemetry that confirms it
@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
+import stat
 import time
 from collections import deque
 from collections.abc import Callable
@@ -47,6 +49,9 @@ from .sim import IR_ANGLES, PRESETS
 
 LINK_ERRORS = (serial.SerialException, OSError)
 RX_BUFFER = 64  # bytes: the board's UART receive buffer; never more than this in flight
+#: pyserial URL schemes a port may name. Others are refused: their handlers open files (spy://
+#: writes a log to any path), sockets (socket://, rfc2217://) or load classes (alt://).
+PORT_SCHEMES = ("loop",)
 
 
 class SerialRobotError(FapfError):
@@ -74,7 +79,7 @@ class Lockstep(Protocol):
 
 
 class SerialRobotParams(Params):
-    port: str = param("/dev/ttyACM0", description="pyserial URL: device, socket://, rfc2217://")
+    port: str = param("/dev/ttyACM0", description="serial device path (or loop:// for tests)")
     baud: int = param(115200, lo=1200, hi=2_000_000, unit="1/s", description="UART baud rate")
     timeout: float = param(0.5, lo=0.05, hi=30, unit="s", description="wait for a reply")
     reset_wait: float = param(3.0, lo=0, hi=30, unit="s", description="wait for boot announcement")
@@ -101,6 +106,22 @@ class SerialRobotParams(Params):
             body = PRESETS.get(data.get("preset", "rover5"), {})
             data = {**{k: v for k, v in body.items() if k in cls.model_fields}, **data}
         return data
+
+    @field_validator("port")
+    @classmethod
+    def _device_or_allowed_url(cls, value: str) -> str:
+        if "://" in value:
+            scheme = value.split("://", 1)[0].lower()
+            if scheme not in PORT_SCHEMES:
+                allowed = ", ".join(f"{s}://" for s in PORT_SCHEMES)
+                raise ValueError(
+                    f"URL scheme {scheme + '://'!r} refused: pyserial's URL handlers open files"
+                    " and sockets; give a serial device path such as /dev/ttyACM0, or"
+                    f" {allowed}"
+                )
+        elif os.path.exists(value) and not stat.S_ISCHR(os.stat(value).st_mode):
+            raise ValueError(f"{value!r} is not a serial device (a character device)")
+        return value
 
     @field_validator("board_params")
     @classmethod
@@ -222,9 +243,7 @@ class SerialRobot(Robot):
     """The Arduino Mega robot of the paper, through firmware/PROTOCOL.md; one episode at a time."""
 
     name = "serial"
-    summary = (
-        "Arduino Mega 2560 robot over a serial link (any pyserial URL): host or on-board control"
-    )
+    summary = "Arduino Mega 2560 robot over a serial device: host or on-board control"
     Params = SerialRobotParams
     requires_hardware: ClassVar[bool] = True  # needs a board (or the PIL plant) on `port`
 
@@ -368,7 +387,7 @@ class SerialRobot(Robot):
         """Wait out the board's reset (it announces itself at boot), then HELLO with retries."""
         c, link = self.cfg, self.link
         if boot_wait and c.reset_wait > 0:
-            # a board that did not reset (no auto-reset, a network bridge) says nothing
+            # a board that did not reset (no auto-reset circuit) says nothing
             with contextlib.suppress(BoardTimeout):
                 link.wait("boot HELLO_REPLY", lambda r: isinstance(r, sl.HelloReply), c.reset_wait)
         for _ in range(c.hello_retries):
