@@ -2,13 +2,18 @@
 
 #include <string.h>
 
+#include "crc16.h"
 #include "le.h"
 #include "messages.h"
+
+#if MSG_HELLO != FRAME_TYPE_OPEN
+#error "HELLO is the frame type that opens a connection (frame.h)"
+#endif
 
 static void send(board_t *b, uint8_t type, const uint8_t *payload, uint8_t len)
 {
     uint8_t wire[FRAME_MAX_WIRE];
-    size_t n = frame_encode(PROTOCOL_VERSION, type, b->tx_seq, payload, len, wire);
+    size_t n = frame_encode(PROTOCOL_VERSION, type, b->tx_seq, 0, payload, len, wire); /* key 0 */
     if (n > (size_t)(BOARD_TX_SIZE - b->tx_len)) {
         b->tx_dropped++; /* never wait for the UART */
         return;
@@ -40,14 +45,41 @@ static void nack(board_t *b, const frame_t *f, uint8_t code, uint8_t detail)
     send(b, MSG_NACK, p, NACK_LEN);
 }
 
-static void hello_reply(board_t *b)
+/* Answers the HELLO of sequence number hello_seq (0 and nonce 0: the boot announcement). */
+static void hello_reply(board_t *b, uint16_t hello_seq)
 {
     uint8_t p[HELLO_REPLY_LEN];
     p[0] = PROTOCOL_VERSION;
     p[1] = PARAM_COUNT;
     le_put16(p + 2, BOARD_PERIOD_MS);
     p[4] = FRAME_MAX_PAYLOAD;
+    le_put16(p + 5, b->rx.key);
+    le_put16(p + 7, hello_seq);
+    p[9] = b->flags;
     send(b, MSG_HELLO_REPLY, p, HELLO_REPLY_LEN);
+}
+
+void board_stir(board_t *b, uint16_t noise)
+{
+    uint8_t le[2];
+    le_put16(le, noise);
+    b->entropy = crc16(b->entropy, le, 2);
+}
+
+/* A new connection's nonce, never 0: a bijection (the CRC of two bytes) of salt + count, so no
+   nonce repeats within 65535 connections of a boot. The salt is the entropy stirred in until the
+   first HELLO, which on hardware varies from boot to boot. */
+static uint16_t next_nonce(board_t *b)
+{
+    uint16_t nonce;
+    if (b->connections == 0)
+        b->salt = b->entropy;
+    do {
+        uint8_t le[2];
+        le_put16(le, (uint16_t)(b->salt + ++b->connections));
+        nonce = crc16(CRC16_INIT, le, 2);
+    } while (nonce == 0);
+    return nonce;
 }
 
 static void stop_motors(board_t *b)
@@ -130,6 +162,38 @@ static void on_set_goal(board_t *b, const frame_t *f)
     ack(b, f);
 }
 
+/* A new connection: motors off, a new nonce. The ESTOP latch stays; CLEAR_ESTOP may now release
+   it. */
+static void on_hello(board_t *b, const frame_t *f)
+{
+    stop_motors(b);
+    b->flags &= (uint8_t)~FLAG_WATCHDOG;
+    b->fresh_handshake = 1;
+    b->rx.key = next_nonce(b);
+    b->last_rx_seq = f->seq;
+    hello_reply(b, f->seq);
+}
+
+static void on_estop(board_t *b, const frame_t *f)
+{
+    stop_motors(b);
+    b->flags |= FLAG_ESTOP;
+    b->fresh_handshake = 0; /* cleared only after the next HELLO */
+    ack(b, f);
+}
+
+static void on_clear_estop(board_t *b, const frame_t *f)
+{
+    if (le_get16(f->payload) != b->rx.key)
+        nack(b, f, NACK_BAD_VALUE, 0);
+    else if (!b->fresh_handshake)
+        nack(b, f, NACK_STATE, 0); /* ESTOP in this connection: a new HELLO first */
+    else {
+        b->flags &= (uint8_t)~FLAG_ESTOP;
+        ack(b, f);
+    }
+}
+
 static void on_set_pose(board_t *b, const frame_t *f)
 {
     b->pose.x = le_getf(f->payload);
@@ -145,44 +209,50 @@ static int expected_len(uint8_t type)
     case MSG_HELLO: case MSG_HEARTBEAT: case MSG_STOP: case MSG_ESTOP: return 0;
     case MSG_WHEEL_COMMAND: case MSG_SET_GOAL: return 8;
     case MSG_SET_PARAM: return 5;
+    case MSG_CLEAR_ESTOP: return 2;
     case MSG_START: return 1;
     case MSG_SET_POSE: return 12;
     default: return -1;
     }
 }
 
-static void handle(board_t *b, const frame_t *f, uint32_t now_ms)
+/* A frame of this connection with a fresh sequence number. */
+static void dispatch(board_t *b, const frame_t *f)
 {
-    if (f->version != PROTOCOL_VERSION) {
-        b->err_version++;
-        nack(b, f, NACK_VERSION, PROTOCOL_VERSION);
-        return;
-    }
-    b->last_valid_ms = now_ms; /* a checked frame of our version proves the link alive */
-    b->last_rx_seq = f->seq;
-    int want = expected_len(f->type);
-    if (want < 0) {
-        nack(b, f, NACK_UNKNOWN_TYPE, 0);
-        return;
-    }
-    if (f->len != want) {
-        nack(b, f, NACK_BAD_LENGTH, (uint8_t)want);
-        return;
-    }
     switch (f->type) {
-    case MSG_HELLO:
-        stop_motors(b);
-        b->flags &= (uint8_t)~(FLAG_ESTOP | FLAG_WATCHDOG);
-        hello_reply(b);
-        break;
     case MSG_HEARTBEAT: break;
     case MSG_WHEEL_COMMAND: on_wheel_command(b, f); break;
     case MSG_SET_GOAL: on_set_goal(b, f); break;
     case MSG_SET_PARAM: on_set_param(b, f); break;
     case MSG_START: on_start(b, f); break;
     case MSG_STOP: stop_motors(b); ack(b, f); break;
-    case MSG_ESTOP: stop_motors(b); b->flags |= FLAG_ESTOP; ack(b, f); break;
+    case MSG_ESTOP: on_estop(b, f); break;
     case MSG_SET_POSE: on_set_pose(b, f); break;
+    case MSG_CLEAR_ESTOP: on_clear_estop(b, f); break;
+    }
+}
+
+static void handle(board_t *b, const frame_t *f, uint32_t now_ms)
+{
+    int want = expected_len(f->type);
+    if (f->version != PROTOCOL_VERSION) {
+        b->err_version++;
+        nack(b, f, NACK_VERSION, PROTOCOL_VERSION);
+    }
+    else if (want < 0)
+        nack(b, f, NACK_UNKNOWN_TYPE, 0);
+    else if (f->len != want)
+        nack(b, f, NACK_BAD_LENGTH, (uint8_t)want);
+    else if (f->type == MSG_HELLO)
+        on_hello(b, f);
+    else if (b->rx.key == 0)
+        nack(b, f, NACK_STATE, 0); /* no connection yet: HELLO first */
+    else if (f->seq <= b->last_rx_seq)
+        nack(b, f, NACK_SEQUENCE, 0); /* replayed or reordered */
+    else {
+        b->last_rx_seq = f->seq;
+        b->last_valid_ms = now_ms; /* only a fresh frame of this connection feeds the watchdog */
+        dispatch(b, f);
     }
 }
 
@@ -197,7 +267,7 @@ void board_init(board_t *b, uint32_t now_ms)
     for (int i = 0; i < IR_COUNT; i++)
         b->ir_mm[i] = IR_MAX_MM;
     b->flc_stale = 1; /* the FLC tables are built at the first START(ONBOARD) */
-    hello_reply(b);
+    hello_reply(b, 0);
 }
 
 void board_receive(board_t *b, uint8_t byte, uint32_t now_ms)

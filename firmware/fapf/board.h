@@ -28,7 +28,9 @@ typedef struct {
     frame_parser_t rx;
     uint8_t tx[BOARD_TX_SIZE];
     uint16_t tx_head, tx_len; /* ring buffer: next byte to send, bytes queued */
-    uint16_t tx_seq, last_rx_seq;
+    uint16_t tx_seq, last_rx_seq; /* last_rx_seq: the last accepted of this connection */
+    uint16_t entropy, salt, connections; /* connection nonces (board.c, next_nonce) */
+    uint8_t fresh_handshake; /* no ESTOP since this connection's HELLO: CLEAR_ESTOP allowed */
     uint16_t err_version, err_rejected, tx_dropped;
     uint8_t mode, flags;
     int16_t pwm_right, pwm_left; /* what the pins should output, -255..255 */
@@ -46,6 +48,10 @@ typedef struct {
 
 /* Resets everything and queues a HELLO_REPLY that announces the (re)boot. */
 void board_init(board_t *b, uint32_t now_ms);
+
+/* Mixes noise into the pool the connection nonces are drawn from: the sketch stirs in the arrival
+   time of received bytes in microseconds and the ADC readings. */
+void board_stir(board_t *b, uint16_t noise);
 
 /* One received byte; a completed valid frame is acted on and answered at once. */
 void board_receive(board_t *b, uint8_t byte, uint32_t now_ms);

@@ -39,9 +39,8 @@ static const uint16_t table[256] FLASH = {
     0x6E17, 0x7E36, 0x4E55, 0x5E74, 0x2E93, 0x3EB2, 0x0ED1, 0x1EF0
 };
 
-uint16_t crc16(const uint8_t *data, size_t len)
+uint16_t crc16(uint16_t crc, const uint8_t *data, size_t len)
 {
-    uint16_t crc = 0xFFFF;
     for (const uint8_t *end = data + len; data != end; data++)
         crc = (uint16_t)((crc << 8) ^ flash_word(&table[(uint8_t)((crc >> 8) ^ *data)]));
     return crc;

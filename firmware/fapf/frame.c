@@ -4,8 +4,14 @@
 
 #include "crc16.h"
 
-size_t frame_encode(uint8_t version, uint8_t type, uint16_t seq, const uint8_t *payload,
-                    uint8_t len, uint8_t out[FRAME_MAX_WIRE])
+/* Where a frame's CRC starts: the connection's key folded into the initial value. */
+static uint16_t crc_start(uint8_t type, uint16_t key)
+{
+    return (uint16_t)(CRC16_INIT ^ (type == FRAME_TYPE_OPEN ? 0 : key));
+}
+
+size_t frame_encode(uint8_t version, uint8_t type, uint16_t seq, uint16_t key,
+                    const uint8_t *payload, uint8_t len, uint8_t out[FRAME_MAX_WIRE])
 {
     uint8_t raw[FRAME_MAX_RAW];
     if (len > FRAME_MAX_PAYLOAD)
@@ -17,7 +23,7 @@ size_t frame_encode(uint8_t version, uint8_t type, uint16_t seq, const uint8_t *
     raw[4] = len;
     if (len)
         memcpy(raw + FRAME_HEADER_LEN, payload, len);
-    uint16_t crc = crc16(raw, FRAME_HEADER_LEN + (size_t)len);
+    uint16_t crc = crc16(crc_start(type, key), raw, FRAME_HEADER_LEN + (size_t)len);
     raw[FRAME_HEADER_LEN + len] = (uint8_t)(crc & 0xFF);
     raw[FRAME_HEADER_LEN + len + 1] = (uint8_t)(crc >> 8);
     size_t n = cobs_encode(raw, FRAME_HEADER_LEN + (size_t)len + FRAME_CRC_LEN, out);
@@ -45,7 +51,7 @@ static frame_status_t finish(frame_parser_t *p)
         return FRAME_ERR_LENGTH;
     }
     uint16_t got = (uint16_t)(raw[n - 2] | (raw[n - 1] << 8));
-    if (crc16(raw, (size_t)n - FRAME_CRC_LEN) != got) {
+    if (crc16(crc_start(raw[1], p->key), raw, (size_t)n - FRAME_CRC_LEN) != got) {
         p->count.crc++;
         return FRAME_ERR_CRC;
     }

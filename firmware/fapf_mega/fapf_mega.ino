@@ -122,6 +122,8 @@ void setup()
 void loop()
 {
     uint32_t now = millis();
+    if (Serial.available() > 0)  // when bytes arrive, in us: the host's and its USB link's jitter
+        board_stir(&board, (uint16_t)micros());
     while (Serial.available() > 0)  // at most the 64 bytes the driver has buffered
         board_receive(&board, (uint8_t)Serial.read(), now);
     now = millis();  // a START(ONBOARD) may have spent 0.33 s building the FLC tables
@@ -140,6 +142,8 @@ void loop()
         board_control_step(&board, &in, now);
         digitalWrite(STEP_PIN, LOW);
         adc_round_started = 0;
+        uint16_t mv = in.ir_mv[0] + in.ir_mv[1] + in.ir_mv[2] + in.ir_mv[3] + in.ir_mv[4];
+        board_stir(&board, mv);  // the sensors' noise
     }
     drive(EN_RIGHT, IN1_RIGHT, IN2_RIGHT, board.pwm_right);
     drive(EN_LEFT, IN3_LEFT, IN4_LEFT, board.pwm_left);

@@ -6,6 +6,9 @@
 
 size_t host_parser_size(void) { return sizeof(frame_parser_t); }
 
+/* Check frames against the connection of this key (frame.h). */
+void host_parser_set_key(frame_parser_t *p, uint16_t key) { p->key = key; }
+
 /* ok, oversize, cobs, length, crc */
 void host_parser_counts(const frame_parser_t *p, uint16_t out[5])
 {

@@ -1,8 +1,10 @@
 /* Fuzz driver for the frame parser and the board logic, built with AddressSanitizer and UBSan.
-   stdin: records of u16 length (little-endian) + bytes.  For each record, a fresh parser reads
-   the bytes and stdout gets one line per valid frame, "F version type seq payload-hex", then
-   "E ok oversize cobs length crc".  The Python test compares these with its own decoder.
-   The same bytes also go to one long-lived board, whose every reply must parse as a valid frame. */
+   stdin: records of u16 key, u16 length (little-endian) + bytes.  For each record, a fresh parser
+   checking frames against the connection `key` reads the bytes and stdout gets one line per valid
+   frame, "F version type seq payload-hex", then "E ok oversize cobs length crc".  The Python test
+   compares these with its own decoder.  The same bytes also go to one long-lived board, made to
+   take the record's key as its connection's (from seq 0) so that fuzzed frames reach its handlers;
+   its every reply must parse as a valid frame. */
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -26,10 +28,13 @@ static void check_board_replies(void)
         }
 }
 
-static void run_record(const uint8_t *data, size_t len)
+static void run_record(uint16_t key, const uint8_t *data, size_t len)
 {
     static frame_parser_t p;
     frame_parser_init(&p);
+    p.key = key;
+    board.rx.key = key;
+    board.last_rx_seq = 0;
     for (size_t i = 0; i < len; i++) {
         if (frame_parser_feed(&p, data[i]) == FRAME_OK) {
             printf("F %u %u %u ", p.frame.version, p.frame.type, p.frame.seq);
@@ -53,14 +58,15 @@ static void run_record(const uint8_t *data, size_t len)
 int main(void)
 {
     static uint8_t data[65536];
-    uint8_t head[2];
+    uint8_t head[4];
     board_init(&board, 0);
     frame_parser_init(&replies);
-    while (fread(head, 1, 2, stdin) == 2) {
-        size_t len = (size_t)head[0] | ((size_t)head[1] << 8);
+    while (fread(head, 1, 4, stdin) == 4) {
+        uint16_t key = (uint16_t)(head[0] | (head[1] << 8));
+        size_t len = (size_t)head[2] | ((size_t)head[3] << 8);
         if (fread(data, 1, len, stdin) != len)
             return 1;
-        run_record(data, len);
+        run_record(key, data, len);
     }
     return 0;
 }

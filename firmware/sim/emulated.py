@@ -151,7 +151,9 @@ class EmulatedBoard(Harness):
         self.port = serial.Serial(self.pty, 115200, timeout=timeout)
         self.timeout = timeout
         self.received: list[Received] = []
+        self.written: list[bytes] = []  # every write, for replays
         self.decoder = sl.FrameDecoder()
+        self.key = 0  # the connection's nonce, adopted from the reply to each HELLO
         self._unannounced = 0
         self._seq = 0
 
@@ -193,6 +195,7 @@ class EmulatedBoard(Harness):
         """Send raw bytes and run until the board has read and acted on them (their wire time plus
         REACTION_CYCLES); return the frames received meanwhile."""
         got = []
+        self.written.append(data)
         for i in range(0, len(data), MAX_CHUNK):
             chunk = data[i : i + MAX_CHUNK]
             self.port.write(chunk)
@@ -202,16 +205,28 @@ class EmulatedBoard(Harness):
         return got
 
     def frame(self, msg: int, payload: bytes = b"", version: int = sl.PROTOCOL_VERSION) -> bytes:
-        """The wire bytes of the next host frame (consumes a sequence number)."""
-        wire = sl.encode_frame(sl.Frame(msg, self._seq & 0xFFFF, payload, version))
+        """The wire bytes of the next host frame of the connection (consumes a sequence number)."""
+        wire = sl.encode_frame(sl.Frame(msg, self._seq, payload, version), self.key)
         self._seq += 1
         return wire
 
     def send(self, msg: int, payload: bytes = b"", version: int = sl.PROTOCOL_VERSION) -> int:
-        """Send one frame; return its sequence number."""
-        seq = self._seq & 0xFFFF
+        """Send one frame; return its sequence number.  A HELLO waits for its reply and adopts
+        the new connection's nonce, as a host does."""
+        seq, since = self._seq, len(self.received)
         self.write(self.frame(msg, payload, version))
+        if msg == sl.Msg.HELLO and version == sl.PROTOCOL_VERSION:
+            self.key = self._hello_reply(seq, since).nonce
         return seq
+
+    def _hello_reply(self, seq: int, since: int, limit_ms: float = 10.0) -> sl.HelloReply:
+        end = self.ms + limit_ms
+        while self.ms < end:
+            for reply in self.replies(since):
+                if isinstance(reply, sl.HelloReply) and reply.hello_seq == seq:
+                    return reply
+            self.run_ms(0.5)
+        raise TimeoutError(f"no HELLO_REPLY to seq {seq} within {limit_ms:g} ms")
 
     def replies(self, since: int = 0) -> list:
         """Typed board messages received from index `since` on."""

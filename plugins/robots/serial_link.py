@@ -2,7 +2,9 @@
 
 A frame on the wire is COBS(header | payload | CRC-16) followed by a 0x00 delimiter.  The header is
 version u8, type u8, seq u16, payload length u8; every multi-byte field is little-endian, the CRC
-(CRC-16/CCITT-FALSE over header and payload) too.
+(CRC-16/CCITT-FALSE over header and payload) too.  The CRC of a host frame starts from
+0xFFFF ^ key, the key being the nonce of its connection (HELLO, which opens one, and the board's
+frames: key 0), so a frame of another connection fails its check.
 """
 
 from __future__ import annotations
@@ -12,11 +14,12 @@ from dataclasses import dataclass, field
 from enum import IntEnum, IntFlag
 from typing import NamedTuple
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
 HEADER_LEN = 5
 CRC_LEN = 2
 MAX_PAYLOAD = 64
 MAX_ENCODED = HEADER_LEN + MAX_PAYLOAD + CRC_LEN + 1  # stuffed bytes between two delimiters
+CRC_INIT = 0xFFFF
 
 
 class Msg(IntEnum):
@@ -29,6 +32,7 @@ class Msg(IntEnum):
     STOP = 0x07
     ESTOP = 0x08
     SET_POSE = 0x09
+    CLEAR_ESTOP = 0x0A
     HELLO_REPLY = 0x81
     TELEMETRY = 0x82
     ACK = 0x83
@@ -42,6 +46,7 @@ class Nack(IntEnum):
     BAD_VALUE = 4
     STATE = 5
     UNSUPPORTED = 6
+    SEQUENCE = 7  # seq not above the last accepted of the connection: replayed or reordered
 
 
 class Mode(IntEnum):
@@ -117,9 +122,9 @@ PARAMS: tuple[ParamInfo, ...] = (
 PARAM_INDEX = {p.name: i for i, p in enumerate(PARAMS)}
 
 
-def crc16(data: bytes) -> int:
-    """CRC-16/CCITT-FALSE: poly 0x1021, init 0xFFFF, no reflection, no final XOR."""
-    crc = 0xFFFF
+def crc16(data: bytes, crc: int = CRC_INIT) -> int:
+    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no final XOR), its register
+    carried on from `crc`."""
     for byte in data:
         crc ^= byte << 8
         for _ in range(8):
@@ -168,19 +173,27 @@ class Frame:
     version: int = PROTOCOL_VERSION
 
 
-def encode_frame(frame: Frame) -> bytes:
-    """The wire bytes of a frame, delimiter included."""
+def _crc_start(type_: int, key: int) -> int:
+    """Where a frame's CRC starts: its connection's key folded in (HELLO always has key 0)."""
+    return CRC_INIT ^ (0 if type_ == Msg.HELLO else key)
+
+
+def encode_frame(frame: Frame, key: int = 0) -> bytes:
+    """The wire bytes of a frame of the connection `key` (0: none), delimiter included."""
     if len(frame.payload) > MAX_PAYLOAD:
         raise ValueError(f"payload of {len(frame.payload)} bytes exceeds {MAX_PAYLOAD}")
     raw = struct.pack("<BBHB", frame.version, frame.type, frame.seq, len(frame.payload))
     raw += frame.payload
-    return cobs_encode(raw + struct.pack("<H", crc16(raw))) + b"\x00"
+    crc = crc16(raw, _crc_start(frame.type, key))
+    return cobs_encode(raw + struct.pack("<H", crc)) + b"\x00"
 
 
 @dataclass
 class FrameDecoder:
-    """Incremental receiver with the firmware's rules and counters (firmware/fapf/frame.c)."""
+    """Incremental receiver with the firmware's rules and counters (firmware/fapf/frame.c),
+    checking frames against the connection `key` (0 for the board's frames)."""
 
+    key: int = 0
     counts: dict[str, int] = field(
         default_factory=lambda: dict(ok=0, oversize=0, cobs=0, length=0, crc=0)
     )
@@ -220,7 +233,7 @@ class FrameDecoder:
         if len(raw) < HEADER_LEN + CRC_LEN or raw[4] != len(raw) - HEADER_LEN - CRC_LEN:
             self.counts["length"] += 1
             return None
-        if crc16(raw[:-CRC_LEN]) != struct.unpack("<H", raw[-CRC_LEN:])[0]:
+        if crc16(raw[:-CRC_LEN], _crc_start(raw[1], self.key)) != struct.unpack("<H", raw[-2:])[0]:
             self.counts["crc"] += 1
             return None
         self.counts["ok"] += 1
@@ -250,12 +263,20 @@ def set_pose(x: float, y: float, theta: float) -> bytes:
     return struct.pack("<fff", x, y, theta)
 
 
+def clear_estop(nonce: int) -> bytes:
+    """Releases the ESTOP latch; `nonce` is the connection's (a HELLO after the ESTOP)."""
+    return struct.pack("<H", nonce)
+
+
 # Payloads, board to host.
 class HelloReply(NamedTuple):
     version: int
     param_count: int
     period_ms: int
     max_payload: int
+    nonce: int  # the connection's key; 0 in the boot announcement (no connection)
+    hello_seq: int  # seq of the HELLO answered
+    flags: int  # Flag: the state the connection starts in
 
 
 class Ack(NamedTuple):
@@ -294,8 +315,8 @@ class Telemetry(NamedTuple):
 
 
 _TELEMETRY = struct.Struct("<Iii3f5H2h2B9H")
-_REPLIES = {
-    Msg.HELLO_REPLY: (struct.Struct("<BBHB"), HelloReply),
+_REPLIES: dict[Msg, tuple[struct.Struct, type[HelloReply | Ack | NackReply]]] = {
+    Msg.HELLO_REPLY: (struct.Struct("<BBHBHHB"), HelloReply),
     Msg.ACK: (struct.Struct("<HB"), Ack),
     Msg.NACK: (struct.Struct("<HBBB"), NackReply),
 }
@@ -305,10 +326,10 @@ def parse_reply(frame: Frame) -> Telemetry | HelloReply | Ack | NackReply:
     """The typed content of a board frame; ValueError for unknown types or wrong sizes."""
     if frame.type == Msg.TELEMETRY:
         f = _unpack(_TELEMETRY, frame)
-        return Telemetry(*f[:6], f[6:11], *f[11:])  # type: ignore[arg-type]
+        return Telemetry._make((*f[:6], f[6:11], *f[11:]))
     if frame.type in _REPLIES:
         layout, cls = _REPLIES[Msg(frame.type)]
-        return cls(*_unpack(layout, frame))  # type: ignore[no-any-return]
+        return cls._make(_unpack(layout, frame))
     raise ValueError(f"not a board message: type 0x{frame.type:02x}")
 
 

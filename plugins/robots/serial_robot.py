@@ -10,10 +10,14 @@ and any tuned planner and controller values in `board_params`, by name) and STAR
 HEARTBEAT per period, and logs telemetry; the commands `act` gets are not used.
 
 Opening the port resets a Mega (DTR), so the host first waits up to `reset_wait` for the boot
-HELLO_REPLY, then says HELLO (with retries).  A dropped link (a pyserial or OS error) or a board
-that stops answering is reopened up to `reconnect_attempts` times; the new session resumes from the
-last odometry pose, so motion the board did not count while it was away (it reboots) is lost to
-odometry.  Every wait has a timeout; the error names the port, what timed out and the last frame.
+HELLO_REPLY, then says HELLO (with retries), which opens a connection: the board's reply carries
+its nonce, which keys the CRC of every later host frame, whose sequence numbers count up from the
+HELLO's (a new HELLO before they run out).  An emergency stop latched on the board holds over new
+connections: with `clear_estop` the host releases it after the handshake, else reset fails.  A
+dropped link (a pyserial or OS error) or a board that stops answering is reopened up to
+`reconnect_attempts` times; the new session resumes from the last odometry pose, so motion the
+board did not count while it was away (it reboots) is lost to odometry.  Every wait has a
+timeout; the error names the port, what timed out and the last frame.
 
 A real robot has no ground truth: `truth()` is the odometry pose, collided False and clearance
 NaN, unless a `truth_source` (an external tracker, or the PIL plant) is given.  Every frame of the
@@ -49,6 +53,7 @@ from .sim import IR_ANGLES, PRESETS
 
 LINK_ERRORS = (serial.SerialException, OSError)
 RX_BUFFER = 64  # bytes: the board's UART receive buffer; never more than this in flight
+MAX_SEQ = 0xFFFF  # a connection's last sequence number, kept for close()'s STOP
 #: pyserial URL schemes a port may name. Others are refused: their handlers open files (spy://
 #: writes a log to any path), sockets (socket://, rfc2217://) or load classes (alt://).
 PORT_SCHEMES = ("loop",)
@@ -97,6 +102,7 @@ class SerialRobotParams(Params):
     ir_range: float = param(0.8, lo=0.1, hi=10, unit="m", description="IR range (GP2Y0A21)")
     watchdog: float = param(0.25, lo=0.05, hi=5, unit="s", description="board stops motors after")
     velocity_filter: float = param(0.5, lo=0, hi=0.99, description="low-pass on v, omega")
+    clear_estop: bool = param(False, description="release a latched ESTOP after the handshake")
     board_params: dict[str, float] = param({}, description="extra SET_PARAM values by name")
 
     @model_validator(mode="before")
@@ -145,6 +151,7 @@ class _Link:
         self.clock = 0.0  # s: board time in lockstep, host time otherwise
         self._t0 = time.monotonic()
         self._seq = 0
+        self.key = 0  # the connection's nonce, from its HELLO_REPLY
         self._written = 0
         self._last_rx: dict[str, Any] | None = None
         self.pending: deque[Any] = deque()  # decoded board messages no wait has taken yet
@@ -160,6 +167,7 @@ class _Link:
         self.decoder = sl.FrameDecoder()
         self.pending.clear()
         self._written = 0
+        self.new_connection()
 
     def close(self) -> None:
         if self.port is not None:
@@ -167,10 +175,19 @@ class _Link:
                 self.port.close()
             self.port = None
 
+    def new_connection(self) -> None:
+        """Forget the connection: the next HELLO has sequence number 0."""
+        self._seq, self.key = 0, 0
+
+    @property
+    def exhausted(self) -> bool:
+        """Every sequence number of the connection is used but the last (for a STOP)."""
+        return self._seq >= MAX_SEQ
+
     def send(self, msg: sl.Msg, payload: bytes = b"", **fields: Any) -> int:
-        """Write one frame; return its sequence number."""
-        seq, self._seq = self._seq & 0xFFFF, self._seq + 1
-        wire = sl.encode_frame(sl.Frame(msg, seq, payload))
+        """Write one frame of the connection; return its sequence number."""
+        seq, self._seq = self._seq, self._seq + 1
+        wire = sl.encode_frame(sl.Frame(msg, seq, payload), self.key)
         self.port.write(wire)
         self._written += len(wire)
         self._log("tx", msg.name, seq, fields)
@@ -353,6 +370,7 @@ class SerialRobot(Robot):
                 f" board's control period of {hello.period_ms} ms",
             )
         c = self.cfg
+        commands = [self._release(hello)] if hello.flags & sl.Flag.ESTOP else []
         values = dict(
             watchdog_s=c.watchdog,
             wheel_radius_m=c.wheel_radius,
@@ -363,7 +381,8 @@ class SerialRobot(Robot):
             values |= dict(tau_max_nm=c.tau_max, v_max_mps=c.v_max)
         values |= c.board_params
         self._commands(
-            [
+            commands
+            + [
                 (sl.Msg.SET_PARAM, sl.set_param(sl.PARAM_INDEX[k], v), dict(name=k, value=v))
                 for k, v in values.items()
             ]
@@ -380,6 +399,15 @@ class SerialRobot(Robot):
         self.link.wait("TELEMETRY after START", self._started, c.timeout)
         self._use(self.link.latest)  # type: ignore[arg-type]
 
+    def _release(self, hello: sl.HelloReply) -> tuple[sl.Msg, bytes, dict[str, Any]]:
+        """The CLEAR_ESTOP for a board that reports an emergency stop, if the user allows it."""
+        if not self.cfg.clear_estop:
+            raise BoardRefused(
+                f"serial robot on {self.cfg.port!r}: emergency stop latched on the board;"
+                " set robot.clear_estop = true to release it after the handshake"
+            )
+        return sl.Msg.CLEAR_ESTOP, sl.clear_estop(hello.nonce), dict(nonce=hello.nonce)
+
     def _started(self, reply: Any) -> bool:
         return isinstance(reply, sl.Telemetry) and reply.mode == self.mode
 
@@ -390,10 +418,11 @@ class SerialRobot(Robot):
             # a board that did not reset (no auto-reset circuit) says nothing
             with contextlib.suppress(BoardTimeout):
                 link.wait("boot HELLO_REPLY", lambda r: isinstance(r, sl.HelloReply), c.reset_wait)
+        link.new_connection()
         for _ in range(c.hello_retries):
-            link.send(sl.Msg.HELLO)
+            seq = link.send(sl.Msg.HELLO)
             try:
-                reply = link.wait("HELLO_REPLY", _answers_hello, c.timeout)
+                reply = link.wait("HELLO_REPLY", partial(_answers_hello, seq=seq), c.timeout)
             except BoardTimeout as exc:
                 last = exc
                 continue
@@ -404,6 +433,7 @@ class SerialRobot(Robot):
                     f" version {version}, this host {sl.PROTOCOL_VERSION};"
                     " flash the firmware of this checkout"
                 )
+            link.key = reply.nonce
             return reply
         raise BoardTimeout(f"{last}; gave up after {c.hello_retries} HELLO attempts")
 
@@ -430,6 +460,9 @@ class SerialRobot(Robot):
 
     def _exchange(self, duty: np.ndarray) -> None:
         """One control period: command (or heartbeat), then the telemetry that confirms it."""
+        if self.link.exhausted:  # a new connection, with sequence numbers from 0
+            self.restarts += 1
+            self._session(tuple(self._pose()))
         self.link.pending.clear()  # older than the command: sense() already used the latest
         if self.mode == sl.Mode.HOST:
             right, left = (float(v) for v in duty)
@@ -451,7 +484,7 @@ class SerialRobot(Robot):
         if tel.flags & sl.Flag.ESTOP:
             raise BoardRefused(
                 f"serial robot on {self.cfg.port!r}: emergency stop latched on the"
-                " board; a new episode (HELLO) clears it"
+                " board; it holds until robot.clear_estop = true releases it in a new episode"
             )
         self._use(tel)
         if tel.mode != self.mode:  # the watchdog stopped it, or the board rebooted
@@ -505,10 +538,11 @@ class SerialRobot(Robot):
         return np.array([self._tel.x, self._tel.y, self._tel.theta])
 
 
-def _answers_hello(reply: Any) -> bool:
-    return isinstance(reply, sl.HelloReply) or (
-        isinstance(reply, sl.NackReply) and reply.type == sl.Msg.HELLO
-    )
+def _answers_hello(reply: Any, seq: int) -> bool:
+    """The reply to this HELLO (a late one to an earlier attempt has another nonce)."""
+    if isinstance(reply, sl.HelloReply):
+        return reply.nonce != 0 and reply.hello_seq == seq
+    return isinstance(reply, sl.NackReply) and (reply.type, reply.seq) == (sl.Msg.HELLO, seq)
 
 
 def _wire_bound(payload: bytes) -> int:

@@ -49,17 +49,19 @@ class HostLib:
         lib.cobs_encode.argtypes = [C.c_char_p, C.c_size_t, C.c_void_p]
         lib.cobs_decode.argtypes = [C.c_char_p, C.c_size_t, C.c_void_p, C.c_size_t]
         lib.crc16.restype = C.c_uint16
-        lib.crc16.argtypes = [C.c_char_p, C.c_size_t]
+        lib.crc16.argtypes = [C.c_uint16, C.c_char_p, C.c_size_t]
         lib.frame_encode.restype = C.c_size_t
         lib.frame_encode.argtypes = [
             C.c_uint8,
             C.c_uint8,
+            C.c_uint16,
             C.c_uint16,
             C.c_char_p,
             C.c_uint8,
             C.c_void_p,
         ]
         lib.frame_parser_feed.argtypes = [C.c_void_p, C.c_uint8]
+        lib.host_parser_set_key.argtypes = [C.c_void_p, C.c_uint16]
         lib.host_parser_size.restype = C.c_size_t
         lib.host_board_size.restype = C.c_size_t
         lib.params_name.restype = C.c_char_p
@@ -94,8 +96,8 @@ class HostLib:
         lib.fuzzy_ctl_reset.argtypes = [C.c_void_p]
         lib.fuzzy_ctl_step.argtypes = [C.c_void_p, C.c_void_p, *[C.c_float] * 4, C.c_void_p]
 
-    def crc16(self, data: bytes) -> int:
-        return self.lib.crc16(data, len(data))
+    def crc16(self, data: bytes, crc: int = 0xFFFF) -> int:
+        return self.lib.crc16(crc, data, len(data))
 
     def cobs_encode(self, data: bytes) -> bytes:
         out = C.create_string_buffer(len(data) + len(data) // 254 + 1)
@@ -107,9 +109,11 @@ class HostLib:
         n = self.lib.cobs_decode(data, len(data), out, len(out))
         return None if n < 0 else out.raw[:n]
 
-    def frame_encode(self, version: int, type_: int, seq: int, payload: bytes) -> bytes:
+    def frame_encode(
+        self, version: int, type_: int, seq: int, payload: bytes, key: int = 0
+    ) -> bytes:
         out = C.create_string_buffer(MAX_WIRE)
-        n = self.lib.frame_encode(version, type_, seq, payload, len(payload), out)
+        n = self.lib.frame_encode(version, type_, seq, key, payload, len(payload), out)
         return out.raw[:n]
 
     def param_names(self) -> list[str]:
@@ -129,8 +133,8 @@ class HostLib:
                 raise ValueError(f"params_set refused {name} = {value}")
         return table
 
-    def parser(self) -> Parser:
-        return Parser(self.lib)
+    def parser(self, key: int = 0) -> Parser:
+        return Parser(self.lib, key)
 
     def board(self, now_ms: int = 0) -> Board:
         return Board(self.lib, now_ms)
@@ -139,10 +143,11 @@ class HostLib:
 class Parser:
     """The C frame parser: feed bytes, get the valid frames and the counters."""
 
-    def __init__(self, lib: C.CDLL) -> None:
+    def __init__(self, lib: C.CDLL, key: int) -> None:
         self.lib = lib
         self.state = C.create_string_buffer(lib.host_parser_size())
         lib.frame_parser_init(self.state)
+        lib.host_parser_set_key(self.state, key)
 
     def feed(self, data: bytes) -> list[tuple[int, int, int, bytes]]:
         frames = []

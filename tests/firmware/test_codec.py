@@ -12,6 +12,7 @@ payloads = st.binary(max_size=sl.MAX_PAYLOAD)
 frames = st.builds(
     sl.Frame, st.integers(0, 255), st.integers(0, 0xFFFF), payloads, st.integers(0, 255)
 )
+keys = st.integers(0, 0xFFFF)
 
 
 def test_crc16_is_ccitt_false(fw):
@@ -31,28 +32,39 @@ def test_cobs_decoders_agree_on_any_input(fw, data):
     assert fw.cobs_decode(data) == sl.cobs_decode(data)
 
 
-@given(st.binary(max_size=600))
-def test_crc_matches(fw, data):
-    assert fw.crc16(data) == sl.crc16(data)
+@given(st.binary(max_size=600), keys)
+def test_crc_matches(fw, data, crc):
+    assert fw.crc16(data, crc) == sl.crc16(data, crc)
 
 
-@given(frames)
-def test_frame_encoding_is_identical(fw, frame):
-    wire = sl.encode_frame(frame)
-    assert fw.frame_encode(frame.version, frame.type, frame.seq, frame.payload) == wire
+@given(frames, keys)
+def test_frame_encoding_is_identical(fw, frame, key):
+    wire = sl.encode_frame(frame, key)
+    assert fw.frame_encode(frame.version, frame.type, frame.seq, frame.payload, key) == wire
     assert wire.endswith(b"\x00") and 0 not in wire[:-1]
 
 
 @settings(max_examples=50)
-@given(st.lists(frames, max_size=8))
-def test_each_side_parses_the_others_stream(fw, frame_list):
-    stream = b"".join(fw.frame_encode(f.version, f.type, f.seq, f.payload) for f in frame_list)
-    parser = fw.parser()
-    assert parser.feed(b"".join(map(sl.encode_frame, frame_list))) == [
+@given(st.lists(frames, max_size=8), keys)
+def test_each_side_parses_the_others_stream(fw, frame_list, key):
+    stream = b"".join(fw.frame_encode(f.version, f.type, f.seq, f.payload, key) for f in frame_list)
+    parser = fw.parser(key)
+    assert parser.feed(b"".join(sl.encode_frame(f, key) for f in frame_list)) == [
         (f.version, f.type, f.seq, f.payload) for f in frame_list
     ]
-    assert sl.FrameDecoder().feed(stream) == frame_list
+    assert sl.FrameDecoder(key).feed(stream) == frame_list
     assert parser.counts()["ok"] == len(frame_list)
+
+
+@given(frames, keys, keys)
+def test_a_frame_of_another_connection_always_fails_its_crc(fw, frame, key, other):
+    """The nonce is 16 bits and CRC-16 catches every difference within 16 bits, so a frame keyed
+    for one connection never passes the check of another; HELLO, which opens one, has key 0."""
+    wire = sl.encode_frame(frame, key)
+    parser, decoder = fw.parser(other), sl.FrameDecoder(other)
+    passes = key == other or frame.type == sl.Msg.HELLO
+    assert len(parser.feed(wire)) == len(decoder.feed(wire)) == passes
+    assert parser.counts()["crc"] == decoder.counts["crc"] == (not passes)
 
 
 def test_oversize_payload_is_refused(fw):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import random
 
+import pytest
 from emulated import distance_to_mv
 from fapf_plugins.robots import serial_link as sl
 from fapf_plugins.robots.serial_link import Flag, Mode, Msg, Nack
@@ -25,17 +26,21 @@ def start_driving(board, right=0.5, left=-0.5, watchdog_s=None):
 
 def test_boot_announcement_and_handshake(board, fw):
     (boot,) = board.replies()
-    assert boot == sl.HelloReply(sl.PROTOCOL_VERSION, len(fw.param_names()), 50, sl.MAX_PAYLOAD)
-    n = len(board.received)
-    board.send(Msg.HELLO)
-    board.run_ms(3)  # the 11-byte reply takes 1 ms on the wire
-    assert board.replies(n) == [boot]
+    params = len(fw.param_names())
+    assert boot == sl.HelloReply(sl.PROTOCOL_VERSION, params, 50, sl.MAX_PAYLOAD, 0, 0, 0)
+    nonces = []
+    for _ in range(3):
+        n = len(board.received)
+        seq = board.send(Msg.HELLO)  # waits for the reply (16 bytes, 1.5 ms on the wire)
+        assert board.replies(n) == [boot._replace(nonce=board.key, hello_seq=seq)]
+        nonces.append(board.key)
+    assert 0 not in nonces and len(set(nonces)) == 3  # a new nonce per connection
 
 
 def test_version_mismatch_is_rejected_and_not_acted_on(board):
     n = len(board.received)
-    hello = board.send(Msg.HELLO, version=2)
-    start = board.send(Msg.START, sl.start(Mode.HOST), version=2)
+    hello = board.send(Msg.HELLO, version=1)
+    start = board.send(Msg.START, sl.start(Mode.HOST), version=1)
     board.run_ms(60)
     replies = board.replies(n)
     assert of_type(replies, sl.NackReply) == [
@@ -81,13 +86,14 @@ def test_watchdog_timeout_is_configurable(board):
     assert board.ms - last_frame_ms <= 101
 
 
-def test_emergency_stop_latches_until_hello(board):
+def test_emergency_stop_latches_until_cleared_after_a_fresh_handshake(board):
     start_driving(board)
     n = len(board.received)
     estop = board.send(Msg.ESTOP)
     assert board.motors() == (0, 0)  # within the frame's own wire time
     start = board.send(Msg.START, sl.start(Mode.HOST))
     wheel = board.send(Msg.WHEEL_COMMAND, sl.wheel_command(1.0, 1.0))
+    early = board.send(Msg.CLEAR_ESTOP, sl.clear_estop(board.key))  # same connection: refused
     board.run_ms(60)
     assert board.motors() == (0, 0)
     replies = board.replies(n)
@@ -95,10 +101,151 @@ def test_emergency_stop_latches_until_hello(board):
     assert of_type(replies, sl.NackReply) == [
         sl.NackReply(start, Msg.START, Nack.STATE, 0),
         sl.NackReply(wheel, Msg.WHEEL_COMMAND, Nack.STATE, 0),
+        sl.NackReply(early, Msg.CLEAR_ESTOP, Nack.STATE, 0),
     ]
     assert board.telemetry().flags & Flag.ESTOP
-    start_driving(board)  # HELLO opens a new session
+    n = len(board.received)
+    start_driving(board)  # a new connection alone does not release it
+    (hello,) = of_type(board.replies(n), sl.HelloReply)
+    assert hello.flags & Flag.ESTOP and board.motors() == (0, 0)
+    n = len(board.received)
+    old = board.key
+    board.send(Msg.HELLO)
+    wrong = board.send(Msg.CLEAR_ESTOP, sl.clear_estop(old))  # not this connection's nonce
+    clear = board.send(Msg.CLEAR_ESTOP, sl.clear_estop(board.key))
+    board.send(Msg.START, sl.start(Mode.HOST))
+    board.send(Msg.WHEEL_COMMAND, sl.wheel_command(0.5, -0.5))
     assert board.motors() == (128, -128)
+    replies = board.replies(n)
+    assert sl.NackReply(wrong, Msg.CLEAR_ESTOP, Nack.BAD_VALUE, 0) in replies
+    assert sl.Ack(clear, Msg.CLEAR_ESTOP) in replies
+
+
+# Connections (PROTOCOL.md, "Connections"): frames are bound to the nonce of the HELLO_REPLY and
+# their sequence numbers must increase, so captured, reordered and stale frames are not acted on.
+def test_nothing_but_hello_is_accepted_before_a_connection(board):
+    n = len(board.received)
+    start = board.send(Msg.START, sl.start(Mode.HOST))
+    wheel = board.send(Msg.WHEEL_COMMAND, sl.wheel_command(1.0, 1.0))
+    board.run_ms(60)
+    assert of_type(board.replies(n), sl.NackReply) == [
+        sl.NackReply(start, Msg.START, Nack.STATE, 0),
+        sl.NackReply(wheel, Msg.WHEEL_COMMAND, Nack.STATE, 0),
+    ]
+    assert board.motors() == (0, 0) and board.telemetry().mode == Mode.IDLE
+
+
+def test_a_captured_session_replayed_later_drives_nothing(board):
+    n = len(board.written)
+    start_driving(board, 1.0, 1.0)  # HELLO, START, WHEEL_COMMAND
+    capture = b"".join(board.written[n:])
+    board.send(Msg.STOP)
+    board.run_ms(60)
+    before = board.telemetry()
+    board.write(capture)  # its HELLO opens a new connection; the rest belongs to the old one
+    board.run_ms(60)
+    after = board.telemetry()
+    assert board.motors() == (0, 0) and after.mode == Mode.IDLE
+    assert after.err_crc - before.err_crc == 2 and after.err_rejected == before.err_rejected
+
+
+def test_a_replayed_session_does_not_release_an_emergency_stop(board):
+    """The operator's session released an ESTOP and drove; replayed after a new ESTOP, its
+    HELLO + CLEAR_ESTOP + START + WHEEL_COMMAND leave the board stopped and latched."""
+    board.send(Msg.ESTOP)
+    n = len(board.written)
+    board.send(Msg.HELLO)
+    board.send(Msg.CLEAR_ESTOP, sl.clear_estop(board.key))
+    board.send(Msg.START, sl.start(Mode.HOST))
+    board.send(Msg.WHEEL_COMMAND, sl.wheel_command(1.0, 1.0))
+    assert board.motors() == (255, 255)
+    capture = b"".join(board.written[n:])
+    board.send(Msg.ESTOP)
+    board.write(capture)
+    board.run_ms(60)
+    t = board.telemetry()
+    assert board.motors() == (0, 0) and t.mode == Mode.IDLE and t.flags & Flag.ESTOP
+
+
+def test_a_session_replayed_on_the_next_boot_drives_nothing(board, harness, elf):
+    """The nonce's salt is stirred from the arrival times of the bytes before the first HELLO
+    (in microseconds), so a replay at another moment after a reboot meets another nonce."""
+    from emulated import EmulatedBoard
+
+    n = len(board.written)
+    start_driving(board, 1.0, 1.0)
+    capture = b"".join(board.written[n:])
+    with EmulatedBoard(harness, elf) as rebooted:
+        rebooted.boot()
+        rebooted.run_ms(7.3)
+        rebooted.write(capture)
+        rebooted.run_ms(60)
+        assert rebooted.motors() == (0, 0) and rebooted.telemetry().err_crc == 2
+
+
+def test_frames_of_an_earlier_connection_are_refused_after_a_new_hello(board):
+    start_driving(board, 0.5, -0.5)
+    old = board.key
+    captured = [board.frame(m, p) for m, p in ((Msg.HEARTBEAT, b""), (Msg.ESTOP, b""))]
+    start_driving(board, 0.25, 0.25)  # a new connection
+    ahead = [  # sequence numbers ahead of the new connection's do not help either
+        sl.encode_frame(sl.Frame(Msg.WHEEL_COMMAND, 60000, sl.wheel_command(1.0, 1.0)), old),
+        sl.encode_frame(sl.Frame(Msg.STOP, 60001), old),
+    ]
+    board.run_ms(60)
+    before, n = board.telemetry(), len(board.received)
+    for wire in captured + ahead:
+        board.write(wire)
+        assert board.motors() == (64, 64)
+    board.run_ms(60)
+    after = board.telemetry()
+    assert of_type(board.replies(n), sl.Ack) + of_type(board.replies(n), sl.NackReply) == []
+    assert after.err_crc - before.err_crc == 4 and after.rx_ok == before.rx_ok
+    assert not after.flags & Flag.ESTOP and after.mode == Mode.HOST
+
+
+def test_reordered_and_repeated_frames_are_refused(board):
+    start_driving(board, 0.0, 0.0)
+    slow, fast, faster, fastest = (
+        board.frame(Msg.WHEEL_COMMAND, sl.wheel_command(d, d)) for d in (0.25, 0.5, 0.75, 1.0)
+    )
+    n = len(board.received)
+    board.write(slow)
+    board.write(fast)
+    assert board.motors() == (128, 128)
+    board.write(slow)  # repeated
+    board.write(fastest)
+    board.write(faster)  # overtaken
+    assert board.motors() == (255, 255)
+    board.run_ms(1)
+    seq = lambda wire: sl.FrameDecoder(board.key).feed(wire)[0].seq  # noqa: E731
+    assert of_type(board.replies(n), sl.NackReply) == [
+        sl.NackReply(seq(slow), Msg.WHEEL_COMMAND, Nack.SEQUENCE, 0),
+        sl.NackReply(seq(faster), Msg.WHEEL_COMMAND, Nack.SEQUENCE, 0),
+    ]
+
+
+@pytest.mark.parametrize("feed", ["unknown type", "repeated heartbeat", "earlier connection"])
+def test_only_fresh_frames_of_the_connection_feed_the_watchdog(board, feed):
+    board.send(Msg.HELLO)
+    earlier = board.frame(Msg.HEARTBEAT)
+    start_driving(board)
+    heartbeat = board.frame(Msg.HEARTBEAT)
+    board.write(heartbeat)
+    last_valid_ms = board.ms
+    stale = {
+        "unknown type": lambda: board.frame(0x42),  # CRC-valid, this connection, a fresh seq
+        "repeated heartbeat": lambda: heartbeat,
+        "earlier connection": lambda: earlier,
+    }[feed]
+    for _ in range(2):
+        board.run_ms(100)
+        board.write(stale())
+    while board.motors() != (0, 0):
+        board.run_ms(1)
+    assert board.ms - last_valid_ms <= 251
+    board.run_ms(50)
+    assert board.telemetry().flags & Flag.WATCHDOG
 
 
 def corruptions(wire: bytes, rng: random.Random) -> list[bytes]:

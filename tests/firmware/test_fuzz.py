@@ -12,17 +12,17 @@ from fapf_plugins.robots import serial_link as sl
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-valid = st.builds(
+frames = st.builds(
     sl.Frame,
     st.integers(0, 255),
     st.integers(0, 0xFFFF),
     st.binary(max_size=sl.MAX_PAYLOAD),
     st.integers(0, 3),
-).map(sl.encode_frame)
+)
 
 
 @st.composite
-def mutated(draw) -> bytes:
+def mutated(draw, valid) -> bytes:
     """A valid frame with a few bit flips, cuts, insertions or deletions."""
     wire = bytearray(draw(valid))
     for _ in range(draw(st.integers(1, 4))):
@@ -41,9 +41,16 @@ def mutated(draw) -> bytes:
 
 
 no_delimiter = st.binary(min_size=73, max_size=300).map(lambda b: b.replace(b"\0", b"\1"))
-streams = st.lists(
-    st.one_of(valid, mutated(), st.binary(max_size=120), no_delimiter, st.just(b"\0")), max_size=8
-).map(b"".join)
+
+
+@st.composite
+def streams(draw) -> tuple[int, bytes]:
+    """A connection key and a stream of frames of that connection, of others (the key drawn
+    again) and of none, mutated frames, garbage and delimiters."""
+    key = draw(st.sampled_from([0, 1, 0xFFFF]) | st.integers(0, 0xFFFF))
+    keyed = st.builds(sl.encode_frame, frames, st.just(key) | st.integers(0, 0xFFFF))
+    parts = st.one_of(keyed, mutated(keyed), st.binary(max_size=120), no_delimiter, st.just(b"\0"))
+    return key, b"".join(draw(st.lists(parts, max_size=8)))
 
 
 @pytest.fixture(scope="module")
@@ -60,8 +67,8 @@ def fuzz_driver(host_build):
     assert proc.returncode == 0, err.decode()[-3000:]
 
 
-def run_c_parser(proc, data: bytes) -> tuple[list[sl.Frame], dict[str, int]]:
-    proc.stdin.write(struct.pack("<H", len(data)) + data)
+def run_c_parser(proc, key: int, data: bytes) -> tuple[list[sl.Frame], dict[str, int]]:
+    proc.stdin.write(struct.pack("<HH", key, len(data)) + data)
     proc.stdin.flush()
     frames: list[sl.Frame] = []
     while True:
@@ -77,20 +84,22 @@ def run_c_parser(proc, data: bytes) -> tuple[list[sl.Frame], dict[str, int]]:
 
 
 @settings(max_examples=1500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(streams)
-def test_c_parser_under_asan_matches_python(fuzz_driver, data):
-    python = sl.FrameDecoder()
-    assert run_c_parser(fuzz_driver, data) == (python.feed(data), python.counts)
+@given(streams())
+def test_c_parser_under_asan_matches_python(fuzz_driver, stream):
+    key, data = stream
+    python = sl.FrameDecoder(key)
+    assert run_c_parser(fuzz_driver, key, data) == (python.feed(data), python.counts)
 
 
 @settings(max_examples=1000, deadline=None)
-@given(streams)
-def test_python_decoder_accepts_only_valid_frames_and_counts_the_rest(data):
-    decoder = sl.FrameDecoder()
+@given(streams())
+def test_python_decoder_accepts_only_valid_frames_and_counts_the_rest(stream):
+    key, data = stream
+    decoder = sl.FrameDecoder(key)
     frames = decoder.feed(data)
     segments = [s for s in data.split(b"\0")[:-1] if s]  # complete, non-empty
     for frame in frames:
-        assert sl.encode_frame(frame)[:-1] in segments  # only what was really sent, intact
+        assert sl.encode_frame(frame, key)[:-1] in segments  # only what was sent, intact, keyed
     c = decoder.counts
     oversize_segments = sum(len(s) > sl.MAX_ENCODED for s in segments)
     assert c["ok"] == len(frames)
@@ -101,9 +110,11 @@ def test_set_pose_with_a_far_off_heading_is_wrapped_and_answered(fw):
     """Found by the fuzzer: a SET_POSE of theta = -4.8e17 hung the board in wrap_angle (adding
     2 pi changes nothing at that size), and its main loop and watchdog with it."""
     board, decoder = fw.board(), sl.FrameDecoder()
-    for seq, theta in enumerate((-4.8e17, 3e38, 1e6, math.inf)):
+    board.receive(sl.encode_frame(sl.Frame(sl.Msg.HELLO, 0)), now_ms=0)
+    *_, hello = (sl.parse_reply(f) for f in decoder.feed(board.take()))
+    for seq, theta in enumerate((-4.8e17, 3e38, 1e6, math.inf), start=1):
         frame = sl.Frame(sl.Msg.SET_POSE, seq, sl.set_pose(0.0, 0.0, theta))
-        board.receive(sl.encode_frame(frame), now_ms=seq)
+        board.receive(sl.encode_frame(frame, hello.nonce), now_ms=seq)
         board.step(now_ms=50 * (seq + 1))
         replies = [sl.parse_reply(f) for f in decoder.feed(board.take())]
         assert sl.Ack(seq, sl.Msg.SET_POSE) in replies  # answered: the board did not hang

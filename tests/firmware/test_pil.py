@@ -16,7 +16,8 @@ import time
 import numpy as np
 import pytest
 from fapf_plugins.robots import serial_link as sl
-from fapf_plugins.robots.serial_robot import BoardTimeout, SerialRobot
+from fapf_plugins.robots import serial_robot
+from fapf_plugins.robots.serial_robot import BoardRefused, BoardTimeout, SerialRobot
 from pil import PilPlant
 
 from fapf_core.build import make
@@ -165,6 +166,46 @@ def test_host_slower_than_the_watchdog_gets_a_new_session(pil):
     last = next(f["fields"] for f in reversed(robot.frames) if f["type"] == "TELEMETRY")
     assert last["mode"] == sl.Mode.HOST and last["pwm_right"] == round(255 / 1.87)
     assert [f["type"] for f in robot.frames if f["direction"] == "tx"].count("HELLO") == 2
+
+
+def test_a_latched_emergency_stop_needs_clear_estop_in_a_new_episode(pil):
+    scenario = parse_scenario(SHORT, "test")
+    push = Command(np.array([[1.0, 1.0]]), "torque")
+    for clear in (False, True):
+        plant, robot = pil(scenario, clear_estop=clear)
+        robot.reset(scenario, 0.05)
+        robot.act(push)
+        robot.link.send(sl.Msg.ESTOP)  # an operator's emergency stop
+        with pytest.raises(BoardRefused, match="emergency stop latched"):
+            robot.act(push)
+        if not clear:
+            with pytest.raises(BoardRefused, match="set robot.clear_estop = true"):
+                robot.reset(scenario, 0.05)
+            continue
+        robot.reset(scenario, 0.05)
+        robot.act(push)
+        sent = [f["type"] for f in robot.frames if f["direction"] == "tx"]
+        assert sent[:2] == ["HELLO", "CLEAR_ESTOP"]
+        last = next(f["fields"] for f in reversed(robot.frames) if f["type"] == "TELEMETRY")
+        assert last["mode"] == sl.Mode.HOST and not last["flags"] & sl.Flag.ESTOP
+
+
+def test_a_connection_out_of_sequence_numbers_is_replaced_by_a_new_one(pil, monkeypatch):
+    """Sequence numbers must increase within a connection (16 bits, about 54 minutes of
+    frames); before they run out the host opens a new one and drives on."""
+    monkeypatch.setattr(serial_robot, "MAX_SEQ", 40)
+    scenario = parse_scenario(SHORT, "test")
+    plant, robot = pil(scenario)
+    robot.reset(scenario, 0.05)
+    push = Command(np.array([[1.0, 1.0]]), "torque")
+    for _ in range(80):
+        robot.act(push)
+    sent = [f for f in robot.frames if f["direction"] == "tx"]
+    assert robot.restarts == 2 and [f["type"] for f in sent].count("HELLO") == 3
+    assert max(f["seq"] for f in sent) < 40 and robot.unconfirmed == 0
+    last = next(f["fields"] for f in reversed(robot.frames) if f["type"] == "TELEMETRY")
+    assert last["mode"] == sl.Mode.HOST and last["pwm_right"] == round(255 / 1.87)
+    assert (last["err_crc"], last["err_rejected"]) == (0, 0)
 
 
 def test_onboard_mode_episode_of_a_paper_scenario_reaches_the_goal(pil):
