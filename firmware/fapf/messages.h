@@ -5,7 +5,7 @@
 #define PROTOCOL_VERSION 2
 
 /* Host to board. */
-#define MSG_HELLO 0x01         /* (empty) open a connection: a new nonce; clears the watchdog latch */
+#define MSG_HELLO 0x01         /* (empty) opens a connection (new nonce), clears WATCHDOG */
 #define MSG_HEARTBEAT 0x02     /* (empty) keeps the watchdog fed */
 #define MSG_WHEEL_COMMAND 0x03 /* f32 right, f32 left: signed PWM duty in [-1, 1] */
 #define MSG_SET_GOAL 0x04      /* f32 x, f32 y (m) */
@@ -36,7 +36,7 @@
 #define NACK_BAD_VALUE 4    /* parameter index or value, or mode, out of range */
 #define NACK_STATE 5        /* not allowed now (no connection, START while ESTOP latched, ...) */
 #define NACK_UNSUPPORTED 6  /* known but not built into this firmware */
-#define NACK_SEQUENCE 7     /* seq not above the last accepted of this connection: replayed, reordered */
+#define NACK_SEQUENCE 7     /* seq not above the last one accepted: a replayed or reordered frame */
 
 /* Modes. */
 #define MODE_IDLE 0

@@ -167,7 +167,6 @@ class _Link:
         self.decoder = sl.FrameDecoder()
         self.pending.clear()
         self._written = 0
-        self.new_connection()
 
     def close(self) -> None:
         if self.port is not None:
