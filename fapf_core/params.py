@@ -11,6 +11,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator
 
 from .errors import ConfigError, did_you_mean
+from .tomlio import message
 
 #: sensor directions relative to the heading (rad), one or more, each in [-pi, pi]
 Directions = Annotated[
@@ -103,7 +104,7 @@ def _explain(model: type[Params], err: dict[str, Any], values: Mapping[str, Any]
             f"parameter {name!r} = {values.get(spec.name)!r} is outside the allowed range "
             f"[{spec.lo}, {spec.hi}]{unit}"
         )
-    return f"parameter {name!r}: {err['msg']}"
+    return f"parameter {name!r}: {message(err)}"
 
 
 def build_params(model: type[Params], values: Mapping[str, Any] | None, *, source: str) -> Params:

@@ -53,6 +53,13 @@ def key_path(loc: tuple[int | str, ...]) -> str:
     return out
 
 
+def message(err: Any) -> str:
+    """A pydantic error's text, without the "Value error, " our own validators' texts get."""
+    if err["type"] == "value_error" and "error" in err.get("ctx", {}):
+        return str(err["ctx"]["error"])
+    return str(err["msg"])
+
+
 def invalid(exc: ValidationError, source: str, known: Iterable[str]) -> ConfigError:
     """The first problem of a validation error, naming the file and key path.
 
@@ -60,7 +67,7 @@ def invalid(exc: ValidationError, source: str, known: Iterable[str]) -> ConfigEr
     with the closest of the `known` keys.
     """
     err = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")[0]
-    reason = err["msg"]
+    reason = message(err)
     if err["type"] == "extra_forbidden":
         reason = f"unknown key{did_you_mean(str(err['loc'][-1]), known)}"
     elif err["type"] == "missing":
