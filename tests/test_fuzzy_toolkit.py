@@ -237,8 +237,7 @@ def test_partition_path_at_breakpoints_and_outside_the_universe(c3):
     fast = flc(e, de)
     assert np.allclose(fast, flc(e, de, path="general"), atol=1e-8)
     assert np.array_equal(fast, [flc(e[i : i + 1], de[i : i + 1])[0] for i in range(len(e))])
-    with np.errstate(invalid="ignore"):  # numpy warns on casting the NaN's key
-        assert np.isnan(flc(np.array([np.nan, 0.0]), np.zeros(2))).tolist() == [True, False]
+    assert np.isnan(flc(np.array([np.nan, 0.0]), np.zeros(2))).tolist() == [True, False]
 
 
 def test_partition_path_with_an_incomplete_rule_base():

@@ -8,11 +8,11 @@ rule fires the output is `default` (the universe midpoint unless given), never N
 With the centroid, a fast path skips the grid: exact up to levels rounded to 1e-9, with tables
 per distinct set of MF parameters, and the same arithmetic for every batch size.  Two inputs
 whose labels partition their universe, with the min AND (the paper's FLCs) take partition.py:
-a few numpy calls per evaluation.  Other systems take fast.py (at most
-9 output labels), which `path="tables"` also forces: its results are bit-identical to those of
-earlier versions.  The two differ in the last bits (about 1e-9).  `path="general"` forces the
-grid (any defuzzifier); `path="fast"` refuses to fall back to it.  A path's tables are made at
-its first evaluation, or when `fast_path` is asked.
+one compiled call per evaluation (compiled callers take `partition` and call its kernel).
+Other systems take fast.py (at most 9 output labels), which `path="tables"` also forces: its
+results are bit-identical to those of earlier versions.  The two differ in the last bits (about
+1e-9).  `path="general"` forces the grid (any defuzzifier); `path="fast"` refuses to fall back
+to it.  A path's tables are made at its first evaluation, or when `fast_path` is asked.
 
 Batch invariance: on the fast path an item's output is bit-identical whatever else is in its
 batch (elementwise arithmetic, exact max, additions in a fixed order); episodes can be chunked
@@ -82,13 +82,14 @@ class Mamdani:
     def fast_path(self) -> str | None:
         """Which fast centroid "auto" takes: "partition", "tables" or None (the grid); asking
         makes the path's tables, else its first evaluation does."""
-        if self._partition is not None:
+        if self.partition is not None:
             return "partition"
         return "tables" if self._fast is not None else None
 
     @cached_property
-    def _partition(self) -> PartitionCentroid | None:
-        """The partition path (partition.py) where it applies."""
+    def partition(self) -> PartitionCentroid | None:
+        """The partition path (partition.py) where it applies: its `packed` tables are what
+        compiled callers evaluate with partition.partition_value."""
         if self.defuzz != "centroid" or self.and_op != "min":
             return None
         weights, empty = (self.w_area, self.w_moment), (self._width, self.default)
@@ -157,8 +158,8 @@ class Mamdani:
 
     def __call__(self, *x: Array, path: Path = "auto") -> Array:
         """Crisp output (B,) for inputs (B,) each."""
-        if path in ("auto", "fast") and self._partition is not None:
-            return self._partition(x)
+        if path in ("auto", "fast") and self.partition is not None:
+            return self.partition(x)
         if path != "general" and self._fast is not None:
             area, moment = self._fast.moments(self.strengths(*x))
             return from_moments(area, moment, self._width, self.default)

@@ -1,5 +1,5 @@
-"""Fast centroid for inputs whose labels partition the universe, with the min AND: a few numpy
-calls per evaluation, whatever the batch size, the grid or the number of rules.
+"""Fast centroid for inputs whose labels partition the universe, with the min AND: one compiled
+call per evaluation of a batch, a few table look-ups per item, whatever the grid or the rules.
 
 The labels of an input *partition* its universe when they are triangles or trapezoids in order,
 each label's falling edge the next one's rising edge, the first label 1 at lo and the last at hi
@@ -20,10 +20,11 @@ and the others their dominant one (S_0: the dominant labels only), and
 G_S(l) = sum_x w(x) min(l, max_{k in S} m_k(x)) is piecewise linear in l (fast.level_tables).
 Two inputs: three look-ups per item, at l_1, l_2 and min(l_1, l_2).
 
-Evaluation is two np.interp on tables packed side by side.  The first reads, over the input
-universe, each input's half-cell (a part of a key; the first input's also holds the item's
-parameter group) and level; the second reads the three Psi of that key at the levels.  Input
-positions are whole numbers in [2^52, 2^53), where float64 steps by exactly 1, and level
+Evaluation is linear interpolation (np.interp's arithmetic, bit for bit) in tables packed side
+by side, in a kernel (`partition_value`, one item; compiled callers call it per item).  It first
+reads, over the input universe, each input's half-cell (a part of a key; the first input's also
+holds the item's parameter group) and level, then the three Psi of that key at the levels.
+Input positions are whole numbers in [2^52, 2^53), where float64 steps by exactly 1, and level
 positions lie in [2^22, 2^23), where it steps by 2^-30: adding a table's start both rounds
 (inputs to 2^-34 of the universe or finer, levels to 2^-30) and shifts exactly, so interpolation
 sees the same differences wherever a table sits.  Everything that does not depend on the inputs
@@ -39,25 +40,21 @@ from __future__ import annotations
 
 import functools
 import itertools
+import math
 from collections import Counter
-from collections.abc import Callable, Sequence
-from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 
-from .defuzz import EMPTY, from_moments
+from ..jit import kernel
+from .defuzz import EMPTY
 from .fast import UNITS, level_tables
 from .rules import RuleBase
 from .variables import Variable
 
 Array = np.ndarray
-Interp = Callable[[Any, Array, Array, None, None], Array]
-try:  # np.interp's compiled kernels, without its Python wrapper (a third of a small call)
-    from numpy._core import multiarray as _kernels
-except ImportError:  # numpy 1.x
-    from numpy.core import multiarray as _kernels  # type: ignore[no-redef]
-interp: Interp = _kernels.interp
-interp_complex: Interp = _kernels.interp_complex  # type: ignore[assignment]
+Packed = tuple[Array, Array, Array, Array, Array]
+MISSING = -math.inf  # partition_value while the item's level tables are not built yet
 MAX_LABELS = 62  # output label sets are bit masks in int64
 ORIGIN = 2.0**52  # float64 steps by exactly 1 from here to 2^53
 INPUT_SPAN = 2.0**36  # positions per input table; a universe takes 2^34 to 2^35 of them
@@ -172,7 +169,7 @@ def _terms(sizes: tuple[int, ...], consequents: bytes) -> tuple[Array, ...]:
 
 class LevelTables:
     """The Psi tables of each (parameter group, Psi) and the G_S tables they are made of,
-    built when first needed and packed for one np.interp; `start` (subsets, keys) gives the
+    built when first needed and packed side by side; `start` (subsets, keys) gives the
     first position of the table each key reads for each input subset, -1 while unbuilt."""
 
     def __init__(self, out_mf: Array, w_a: Array, w_m: Array, terms: tuple[Array, ...]) -> None:
@@ -273,7 +270,23 @@ def _input_tables(edges: Sequence[Array], width: float, n_local: int) -> tuple[A
 
 class PartitionCentroid:
     """Crisp outputs (B,) of a two-input Mamdani system (centroid, min AND) whose inputs
-    partition one universe; `partition_centroid` builds one where it applies."""
+    partition one universe; `partition_centroid` builds one where it applies.
+
+    `packed` is what an evaluation reads, for `partition_value` in compiled callers:
+
+    - consts (6,): the universe lo, hi; its positions 0, span; the empty-set threshold on the
+      area (-inf where some rule always fires) and the default output below it;
+    - start (P, 4): per item (P = 1: one row for every item) the first position of its four
+      input tables: half-cell code of x0 (plus the group's first key), of x1, level of x0, of x1;
+    - cells (2, n): the input tables side by side: positions, values (codes or levels);
+    - level_start (3, K): per key (group * local keys + local key) the first position of the
+      Psi tables read at l_0, l_1 and min(l_0, l_1); -1 while not built;
+    - levels (3, m): the Psi tables side by side: positions, area, first moment.
+
+    With many parameter groups the Psi tables are made when first needed: `partition_value`
+    then answers MISSING, the caller calls `build` with the items that got it and evaluates
+    again with the new `packed` (a build replaces its arrays).
+    """
 
     def __init__(
         self,
@@ -285,45 +298,142 @@ class PartitionCentroid:
     ) -> None:
         lo, hi = universe
         scale = _scale(lo, hi)
-        self._universe, self._scaled = np.array([lo, hi]), np.array([0.0, (hi - lo) * scale])
         if len(levels.mfs) * 4 >= 2**52 / INPUT_SPAN:
             raise ValueError("partition centroid: too many parameter sets")
         width = float(np.rint((hi - lo) * scale))
         at = [np.rint((e - lo) * scale) for e in edges]
-        self._cell_xp, self._cell_fp, starts = _input_tables(at, width, levels.n_local)
-        self._start = starts[group][:, [0, 1, 2, 3, 2]].T  # (5, P), see __call__
-        self._levels = levels
-        self._lazy = len(levels.mfs) * len(levels.coef) > EAGER_TABLES
-        # few tables: all of them now, and no check per evaluation
-        self._build(np.arange(0 if self._lazy else levels.start.shape[1]))
-        self._empty = empty
+        cell_xp, cell_fp, starts = _input_tables(at, width, levels.n_local)
+        # where some rule always fires there is no empty set: no threshold, no default
+        threshold, default = (
+            (-math.inf, math.nan) if empty is None else (EMPTY * empty[0], empty[1])
+        )
+        self._consts = np.array([lo, hi, 0.0, (hi - lo) * scale, threshold, default])
+        self._start = starts[group]  # (P, 4)
+        self._cells = np.stack((cell_xp, cell_fp))
+        self._group, self._levels = group, levels
+        lazy = len(levels.mfs) * len(levels.coef) > EAGER_TABLES
+        # few tables: all of them now, so that an evaluation never misses one
+        self._build(np.arange(0 if lazy else len(levels.mfs)))
 
     def __call__(self, x: Sequence[Array]) -> Array:
         """Crisp output (B,) for inputs x, two of (B,)."""
-        rows = interp([*x, *x, x[0]], self._universe, self._scaled, None, None)  # (5, B)
-        rows += self._start  # rounds to whole positions in each item's tables
-        rows = interp(rows, self._cell_xp, self._cell_fp, None, None)  # codes, levels, spare
-        keys = (rows[0] + rows[1]).astype(np.intp)  # whole numbers: exact
-        np.minimum(rows[2], rows[3], out=rows[4])
-        start = self._level_start.take(keys, 1, None, "clip")  # clip: NaN inputs give NaN
-        if self._lazy and start.min() < 0:
-            self._build(keys[start.min(axis=0) < 0])
-            start = self._level_start.take(keys, 1, None, "clip")
-        start += rows[2:]  # at l_1, l_2, min(l_1, l_2), rounded to whole levels
-        terms = interp_complex(start, self._level_xp, self._level_fp, None, None)
-        total = np.add.accumulate(terms, 0)[-1]  # left to right for every item
-        if self._empty is None:
-            return total.imag / total.real
-        return from_moments(total.real, total.imag, *self._empty)
+        x0, x1 = (np.asarray(v, dtype=float) for v in x)
+        out = np.empty(len(x0))
+        if _evaluate(self.packed, x0, x1, out):
+            self.build(np.flatnonzero(out == MISSING))
+            _evaluate(self.packed, x0, x1, out)
+        return out
 
-    def _build(self, keys: Array) -> None:
-        """Build the level tables of every key of the parameter groups of `keys` (NaN inputs
-        have none) and keep their arrays.  A whole group at a time: an episode soon visits most
-        of a group's keys, and one build of many tables costs far less than many of few."""
+    def build(self, items: Array) -> None:
+        """Make the Psi tables of the parameter groups of `items` (batch item numbers), all of
+        a group's keys at once: an episode soon visits most of them, and one build of many
+        tables costs far less than many of few."""
+        self._build(np.unique(self._group[items if len(self._group) > 1 else 0]))
+
+    def _build(self, groups: Array) -> None:
         levels = self._levels
-        groups = np.unique(keys[(keys >= 0) & (keys < levels.start.shape[1])] // levels.n_local)
-        levels.build((groups[:, None] * levels.n_local + np.arange(levels.n_local)).ravel())
-        self._level_start, self._level_xp, self._level_fp = levels.start, levels.xp, levels.fp
+        if len(groups):
+            levels.build((groups[:, None] * levels.n_local + np.arange(levels.n_local)).ravel())
+        levels_packed = np.vstack((levels.xp, levels.fp.real, levels.fp.imag))
+        self.packed: Packed = (self._consts, self._start, self._cells, levels.start, levels_packed)
+
+
+@kernel
+def _search(x: float, xp: Array) -> int:
+    """np.interp's index: -1 below xp[0], len(xp) above xp[-1], else the last j with
+    xp[j] <= x (numpy's search from a guess finds that same j in a sorted xp)."""
+    n = len(xp)
+    if x > xp[n - 1]:
+        return n
+    if x < xp[0]:
+        return -1
+    lo, hi = 0, n
+    while lo < hi:
+        mid = lo + ((hi - lo) >> 1)
+        if x >= xp[mid]:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo - 1
+
+
+@kernel
+def _line(x: float, xp: Array, fp: Array, j: int, slope: float) -> float:
+    """np.interp between points j and j + 1 with `slope`: from the left point, or from the
+    right one where that gives NaN (numpy's C code, step for step)."""
+    y = slope * (x - xp[j]) + fp[j]
+    if math.isnan(y):
+        y = slope * (x - xp[j + 1]) + fp[j + 1]
+        if math.isnan(y) and fp[j] == fp[j + 1]:
+            y = fp[j]
+    return y
+
+
+@kernel
+def _interp(x: float, xp: Array, fp: Array) -> float:
+    """np.interp(x, xp, fp) for one x, bit for bit."""
+    if math.isnan(x):
+        return x
+    j, n = _search(x, xp), len(xp)
+    if j < 0:
+        return fp[0]
+    if j >= n - 1 or xp[j] == x:
+        return fp[min(j, n - 1)]
+    return _line(x, xp, fp, j, (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]))
+
+
+@kernel
+def _psi(x: float, levels: Array) -> tuple[float, float]:
+    """Area and moment of the Psi tables at position x: np.interp of the complex values
+    (numpy's interp_complex: each part's slope times the inverse of the step)."""
+    xp, area, moment = levels[0], levels[1], levels[2]
+    j, n = _search(x, xp), len(xp)
+    if j < 0:
+        return area[0], moment[0]
+    if j >= n - 1 or xp[j] == x:
+        j = min(j, n - 1)
+        return area[j], moment[j]
+    inv = 1.0 / (xp[j + 1] - xp[j])
+    return (
+        _line(x, xp, area, j, (area[j + 1] - area[j]) * inv),
+        _line(x, xp, moment, j, (moment[j + 1] - moment[j]) * inv),
+    )
+
+
+@kernel
+def partition_value(packed: Packed, x0: float, x1: float, item: int) -> float:
+    """Crisp output of batch item `item` of a PartitionCentroid for inputs (x0, x1), as its
+    __call__ gives it: NaN for a NaN input, MISSING while the item's Psi tables are not built.
+
+    Each input's position in its universe reads its half-cell code and level in the item's
+    tables; their key reads the three Psi at l_0, l_1, min(l_0, l_1), summed in that order.
+    """
+    consts, start, cells, level_start, levels = packed
+    if math.isnan(x0) or math.isnan(x1):
+        return math.nan
+    first = start[item if len(start) > 1 else 0]
+    p0 = _interp(x0, consts[0:2], consts[2:4])
+    p1 = _interp(x1, consts[0:2], consts[2:4])
+    xp, fp = cells[0], cells[1]
+    key = int(_interp(p0 + first[0], xp, fp) + _interp(p1 + first[1], xp, fp))
+    if level_start[0, key] < 0:
+        return MISSING
+    l0, l1 = _interp(p0 + first[2], xp, fp), _interp(p1 + first[3], xp, fp)
+    a0, m0 = _psi(level_start[0, key] + l0, levels)
+    a1, m1 = _psi(level_start[1, key] + l1, levels)
+    a2, m2 = _psi(level_start[2, key] + min(l0, l1), levels)
+    area, moment = a0 + a1 + a2, m0 + m1 + m2
+    return moment / area if area > consts[4] else consts[5]
+
+
+@kernel
+def _evaluate(packed: Packed, x0: Array, x1: Array, out: Array) -> int:
+    """partition_value of every item into out (B,); how many are MISSING."""
+    missing = 0
+    for b in range(len(out)):
+        out[b] = partition_value(packed, x0[b], x1[b], b)
+        missing += out[b] == MISSING
+    return missing
 
 
 def _scale(lo: float, hi: float) -> float:
