@@ -169,20 +169,22 @@ def _terms(sizes: tuple[int, ...], consequents: bytes) -> tuple[Array, ...]:
 
 class LevelTables:
     """The Psi tables of each (parameter group, Psi) and the G_S tables they are made of,
-    built when first needed and packed side by side; `start` (subsets, keys) gives the
-    first position of the table each key reads for each input subset, -1 while unbuilt."""
+    built when first needed and packed side by side; `first` (subsets, keys) gives where
+    the table each key reads for each input subset begins in xp, -1 while unbuilt."""
 
     def __init__(self, out_mf: Array, w_a: Array, w_m: Array, terms: tuple[Array, ...]) -> None:
         self.mfs, self.w_a, self.w_m = out_mf, w_a, w_m
         self.which, self.mask_of, self.reversed, self.coef, self.masks = terms
         groups, n_psi, n_masks = len(out_mf), len(self.coef), len(self.masks)
         self.n_local = self.which.shape[1]
-        self.start = np.full((len(self.which), groups * self.n_local), -1.0)
+        self.first = np.full((len(self.which), groups * self.n_local), -1)
         self.table = np.full((groups, n_psi), -1)
         self.component = np.full((groups, n_masks), -1)
         self.comp_xp = np.zeros((0, out_mf.shape[2] + 2))
         self.comp_fp = np.zeros((0, out_mf.shape[2] + 2), dtype=complex)
         self.xp, self.fp = np.zeros(0), np.zeros(0, dtype=complex)
+        self.table_first = np.zeros(0, dtype=np.int64)  # per table: its first point in xp
+        self.longest = 0  # points of the longest table
         self.count = 0
 
     def build(self, keys: Array) -> None:
@@ -195,7 +197,7 @@ class LevelTables:
         new = self.table[group_of, psi_of] < 0
         if new.any():
             self._add(group_of[new], psi_of[new])
-        self.start[:, keys] = LEVEL_ORIGIN + self.table[owner, psi]
+        self.first[:, keys] = self.table_first[self.table[owner, psi]]
 
     def _add(self, group: Array, psi: Array) -> None:
         """Psi tables for (group, psi) pairs: each component read at the union of their
@@ -218,6 +220,9 @@ class LevelTables:
             at = np.where(flip[row, s], UNITS - level, level) + rows[row]
             xp = (self.comp_xp[comp[:, s]] + rows[:, None]).ravel()
             value += coef[row, s] * np.interp(at, xp, self.comp_fp[comp[:, s]].ravel())
+        first = len(self.xp) + np.searchsorted(row, np.arange(len(psi)))
+        self.table_first = np.concatenate((self.table_first, first))
+        self.longest = max(self.longest, int(np.bincount(row).max()))
         self.xp = np.concatenate((self.xp, LEVEL_ORIGIN + number[row] + level / UNITS))
         self.fp = np.concatenate((self.fp, value))
         self.table[group, psi] = number
@@ -253,9 +258,12 @@ def _groups(variables: Sequence[Variable]) -> tuple[Array, Array]:
     return first, group.reshape(-1)
 
 
-def _input_tables(edges: Sequence[Array], width: float, n_local: int) -> tuple[Array, ...]:
+def _input_tables(
+    edges: Sequence[Array], width: float, n_local: int
+) -> tuple[Array, Array, Array, int]:
     """The first stage, packed: per group the code tables of both inputs (the first one's codes
-    plus the group's first key), then their level tables; and each table's start (G, 4)."""
+    plus the group's first key), then their level tables; where each table begins in xp (G, 4)
+    and the points of the longest."""
     groups, cells = edges[0].shape[0], 3 * (edges[1].shape[1] + 1) - 2
     (pos0, code0, level0, keep0), (pos1, code1, level1, keep1) = (
         _input_points(e, width, stride) for e, stride in zip(edges, (cells, 1), strict=True)
@@ -265,7 +273,9 @@ def _input_tables(edges: Sequence[Array], width: float, n_local: int) -> tuple[A
     code0 = code0 + n_local * np.arange(groups)[:, None]
     keep = np.hstack((keep0, keep1, keep0, keep1))
     xp, fp = np.hstack(pos)[keep], np.hstack((code0, code1, level0, level1))[keep]
-    return xp, fp, starts
+    points = keep.reshape(groups * 4, -1).sum(axis=1)
+    first = np.concatenate(([0], np.cumsum(points)[:-1])).reshape(groups, 4)
+    return xp, fp, first, int(points.max())
 
 
 class PartitionCentroid:
@@ -274,13 +284,14 @@ class PartitionCentroid:
 
     `packed` is what an evaluation reads, for `partition_value` in compiled callers:
 
-    - consts (6,): the universe lo, hi; its positions 0, span; the empty-set threshold on the
-      area (-inf where some rule always fires) and the default output below it;
-    - start (P, 4): per item (P = 1: one row for every item) the first position of its four
-      input tables: half-cell code of x0 (plus the group's first key), of x1, level of x0, of x1;
+    - consts (8,): the universe lo, hi; its span in positions and their slope (positions per
+      unit); the empty-set threshold on the area (-inf where some rule always fires) and the
+      default output below it; the points of the longest input table, of the longest Psi table;
+    - first (P, 4) int: per item (P = 1: one row for every item) where its four input tables
+      begin in cells: half-cell code of x0 (plus the group's first key), of x1, level of x0, of x1;
     - cells (2, n): the input tables side by side: positions, values (codes or levels);
-    - level_start (3, K): per key (group * local keys + local key) the first position of the
-      Psi tables read at l_0, l_1 and min(l_0, l_1); -1 while not built;
+    - level_first (3, K) int: per key (group * local keys + local key) where the Psi tables
+      read at l_0, l_1 and min(l_0, l_1) begin in levels; -1 while not built;
     - levels (3, m): the Psi tables side by side: positions, area, first moment.
 
     With many parameter groups the Psi tables are made when first needed: `partition_value`
@@ -302,13 +313,15 @@ class PartitionCentroid:
             raise ValueError("partition centroid: too many parameter sets")
         width = float(np.rint((hi - lo) * scale))
         at = [np.rint((e - lo) * scale) for e in edges]
-        cell_xp, cell_fp, starts = _input_tables(at, width, levels.n_local)
+        cell_xp, cell_fp, first, longest = _input_tables(at, width, levels.n_local)
         # where some rule always fires there is no empty set: no threshold, no default
         threshold, default = (
             (-math.inf, math.nan) if empty is None else (EMPTY * empty[0], empty[1])
         )
-        self._consts = np.array([lo, hi, 0.0, (hi - lo) * scale, threshold, default])
-        self._start = starts[group]  # (P, 4)
+        span = (hi - lo) * scale  # the universe's positions run from 0 to span
+        slope = (span - 0.0) / (hi - lo)  # as np.interp computes it
+        self._consts = np.array([lo, hi, span, slope, threshold, default, longest, 0])
+        self._first = first[group]  # (P, 4)
         self._cells = np.stack((cell_xp, cell_fp))
         self._group, self._levels = group, levels
         lazy = len(levels.mfs) * len(levels.coef) > EAGER_TABLES
@@ -318,6 +331,11 @@ class PartitionCentroid:
     def __call__(self, x: Sequence[Array]) -> Array:
         """Crisp output (B,) for inputs x, two of (B,)."""
         x0, x1 = (np.asarray(v, dtype=float) for v in x)
+        if len(x1) != len(x0) or len(self._first) not in (1, len(x0)):
+            raise ValueError(
+                f"partition centroid: inputs of {len(x0)} and {len(x1)} items for "
+                f"{len(self._first)} parameter sets (expected equal lengths, one item per set)"
+            )
         out = np.empty(len(x0))
         if _evaluate(self.packed, x0, x1, out):
             self.build(np.flatnonzero(out == MISSING))
@@ -334,69 +352,72 @@ class PartitionCentroid:
         levels = self._levels
         if len(groups):
             levels.build((groups[:, None] * levels.n_local + np.arange(levels.n_local)).ravel())
-        levels_packed = np.vstack((levels.xp, levels.fp.real, levels.fp.imag))
-        self.packed: Packed = (self._consts, self._start, self._cells, levels.start, levels_packed)
+        self._consts[7] = levels.longest
+        tables = np.vstack((levels.xp, levels.fp.real, levels.fp.imag))
+        self.packed: Packed = (self._consts, self._first, self._cells, levels.first, tables)
 
 
 @kernel
-def _search(x: float, xp: Array) -> int:
-    """np.interp's index: -1 below xp[0], len(xp) above xp[-1], else the last j with
-    xp[j] <= x (numpy's search from a guess finds that same j in a sorted xp)."""
-    n = len(xp)
-    if x > xp[n - 1]:
-        return n
-    if x < xp[0]:
-        return -1
-    lo, hi = 0, n
-    while lo < hi:
-        mid = lo + ((hi - lo) >> 1)
+def _search(x: float, xp: Array, lo: int, hi: int) -> int:
+    """The last j in [lo, hi) with xp[j] <= x, for xp[lo] <= x and x < xp[hi] (or hi = len(xp)):
+    where np.interp interpolates from (numpy's search finds that same j in a sorted xp)."""
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
         if x >= xp[mid]:
-            lo = mid + 1
+            lo = mid
         else:
             hi = mid
-    return lo - 1
+    return lo
 
 
 @kernel
-def _line(x: float, xp: Array, fp: Array, j: int, slope: float) -> float:
-    """np.interp between points j and j + 1 with `slope`: from the left point, or from the
-    right one where that gives NaN (numpy's C code, step for step)."""
-    y = slope * (x - xp[j]) + fp[j]
-    if math.isnan(y):
-        y = slope * (x - xp[j + 1]) + fp[j + 1]
-        if math.isnan(y) and fp[j] == fp[j + 1]:
-            y = fp[j]
-    return y
+def _line(x: float, xp: Array, fp: Array, j: int) -> float:
+    """np.interp's value at x from the point j it found, bit for bit where xp and fp are finite
+    (as here: numpy's retry where the slope gives NaN then never applies)."""
+    if j == len(xp) - 1 or xp[j] == x:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    return slope * (x - xp[j]) + fp[j]
 
 
 @kernel
-def _interp(x: float, xp: Array, fp: Array) -> float:
-    """np.interp(x, xp, fp) for one x, bit for bit."""
-    if math.isnan(x):
-        return x
-    j, n = _search(x, xp), len(xp)
-    if j < 0:
-        return fp[0]
-    if j >= n - 1 or xp[j] == x:
-        return fp[min(j, n - 1)]
-    return _line(x, xp, fp, j, (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]))
+def _position(x: float, consts: Array) -> float:
+    """np.interp(x, [lo, hi], [0, span]) for x not NaN."""
+    if x <= consts[0]:
+        return 0.0
+    if x >= consts[1]:
+        return consts[2]
+    return consts[3] * (x - consts[0])
 
 
 @kernel
-def _psi(x: float, levels: Array) -> tuple[float, float]:
-    """Area and moment of the Psi tables at position x: np.interp of the complex values
-    (numpy's interp_complex: each part's slope times the inverse of the step)."""
+def _input(
+    cells: Array, code: int, level: int, position: float, longest: int
+) -> tuple[float, float]:
+    """Half-cell code and level of an input at `position` in the universe, read in the tables
+    that begin at cells[:, code] and cells[:, level].  Both have the same points, so one search
+    serves both; adding a table's start rounds the position, alike for both (their starts are
+    even whole numbers)."""
+    xp, fp = cells[0], cells[1]
+    x = xp[code] + position
+    j = _search(x, xp, code, min(code + longest, len(xp)))
+    return _line(x, xp, fp, j), _line(xp[level] + position, xp, fp, j + level - code)
+
+
+@kernel
+def _psi(levels: Array, lo: int, level: float, longest: int) -> tuple[float, float]:
+    """Area and moment of the Psi table that begins at levels[:, lo], at `level` (rounded to
+    whole levels): np.interp of complex values (numpy's interp_complex, whose slope is each
+    part's step times the inverse width)."""
     xp, area, moment = levels[0], levels[1], levels[2]
-    j, n = _search(x, xp), len(xp)
-    if j < 0:
-        return area[0], moment[0]
-    if j >= n - 1 or xp[j] == x:
-        j = min(j, n - 1)
+    x = xp[lo] + level
+    j = _search(x, xp, lo, min(lo + longest, len(xp)))
+    if j == len(xp) - 1 or xp[j] == x:
         return area[j], moment[j]
-    inv = 1.0 / (xp[j + 1] - xp[j])
+    inv, dx = 1.0 / (xp[j + 1] - xp[j]), x - xp[j]
     return (
-        _line(x, xp, area, j, (area[j + 1] - area[j]) * inv),
-        _line(x, xp, moment, j, (moment[j + 1] - moment[j]) * inv),
+        (area[j + 1] - area[j]) * inv * dx + area[j],
+        (moment[j + 1] - moment[j]) * inv * dx + moment[j],
     )
 
 
@@ -408,20 +429,18 @@ def partition_value(packed: Packed, x0: float, x1: float, item: int) -> float:
     Each input's position in its universe reads its half-cell code and level in the item's
     tables; their key reads the three Psi at l_0, l_1, min(l_0, l_1), summed in that order.
     """
-    consts, start, cells, level_start, levels = packed
+    consts, first, cells, level_first, levels = packed
     if math.isnan(x0) or math.isnan(x1):
         return math.nan
-    first = start[item if len(start) > 1 else 0]
-    p0 = _interp(x0, consts[0:2], consts[2:4])
-    p1 = _interp(x1, consts[0:2], consts[2:4])
-    xp, fp = cells[0], cells[1]
-    key = int(_interp(p0 + first[0], xp, fp) + _interp(p1 + first[1], xp, fp))
-    if level_start[0, key] < 0:
+    at, longest = first[item if len(first) > 1 else 0], int(consts[6])
+    code0, l0 = _input(cells, at[0], at[2], _position(x0, consts), longest)
+    code1, l1 = _input(cells, at[1], at[3], _position(x1, consts), longest)
+    key = int(code0 + code1)
+    if level_first[0, key] < 0:
         return MISSING
-    l0, l1 = _interp(p0 + first[2], xp, fp), _interp(p1 + first[3], xp, fp)
-    a0, m0 = _psi(level_start[0, key] + l0, levels)
-    a1, m1 = _psi(level_start[1, key] + l1, levels)
-    a2, m2 = _psi(level_start[2, key] + min(l0, l1), levels)
+    a0, m0 = _psi(levels, level_first[0, key], l0, int(consts[7]))
+    a1, m1 = _psi(levels, level_first[1, key], l1, int(consts[7]))
+    a2, m2 = _psi(levels, level_first[2, key], min(l0, l1), int(consts[7]))
     area, moment = a0 + a1 + a2, m0 + m1 + m2
     return moment / area if area > consts[4] else consts[5]
 
