@@ -1,8 +1,13 @@
-"""Small numeric helpers shared by every plugin: angle wrapping and differential-drive mixing."""
+"""Small numeric helpers shared by every plugin: angle wrapping and differential-drive mixing
+(the scalar `clip` and `saturate_forward_first` are kernels, for the controllers' kernels)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from .jit import kernel
 
 Array = np.ndarray
 
@@ -38,22 +43,20 @@ def mix(u_forward: Array, u_turn: Array) -> Array:
     return out
 
 
-def saturate_forward_first(u_forward: Array, u_turn: Array, limit: Array) -> tuple[Array, Array]:
-    """Forward and turning parts (B,) whose mix stays within +-limit, the forward part first.
+@kernel
+def clip(x: float, lo: float, hi: float) -> float:
+    """x within [lo, hi] as np.minimum(np.maximum(x, lo), hi) gives it (a NaN stays NaN)."""
+    low = x if x >= lo or math.isnan(x) else lo
+    return low if low <= hi or math.isnan(low) else hi
+
+
+@kernel
+def saturate_forward_first(u_forward: float, u_turn: float, limit: float) -> tuple[float, float]:
+    """Forward and turning parts whose mix stays within +-limit, the forward part first.
 
     Plain clipping of u_forward +- u_turn can cancel braking when turning saturates both
     wheels; here the turning part only gets the torque the forward part leaves free.
     """
-    forward = np.minimum(np.maximum(u_forward, -limit), limit)
-    spare = limit - np.abs(forward)
-    return forward, np.minimum(np.maximum(u_turn, -spare), spare)
-
-
-def mix_saturated(u_forward: Array, u_turn: Array, limit: Array) -> Array:
-    """Wheel torques (B, 2) within +-limit that keep the forward (braking) part first."""
-    return mix(*saturate_forward_first(u_forward, u_turn, limit))
-
-
-def body_to_wheels(v: Array, omega: Array, wheel_radius: Array, half_track: Array) -> Array:
-    """Wheel speeds (B, 2) [right, left] in rad/s that give body speed v and yaw rate omega."""
-    return mix(v, half_track * omega) / wheel_radius[:, None]
+    forward = clip(u_forward, -limit, limit)
+    spare = limit - abs(forward)
+    return forward, clip(u_turn, -spare, spare)

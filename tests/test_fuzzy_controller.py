@@ -97,6 +97,28 @@ def test_per_item_parameters_match_single_runs():
     assert not np.allclose(together[0][0], together[0][1])
 
 
+def test_a_swarm_of_parameter_sets_builds_its_tables_as_it_runs():
+    """Many parameter sets (as a PSO swarm batches them): their FLC tables are made lazily,
+    mid-step, and each episode's commands are still exactly those it gives alone."""
+    rng = np.random.default_rng(9)
+    names = ("velocity_e_r2", "velocity_u_c3", "azimuth_de_r1", "azimuth_u_r2")
+    sets = [{n: float(rng.uniform(0.45, 0.85)) for n in names} for _ in range(8)]
+    b = len(sets)
+    swarm = FuzzyController(sets)
+    swarm.reset(_context(b))
+    assert swarm.flc.partition is not None and swarm.flc.partition.packed[4].shape[1] == 0
+    v_ref, th_ref, v, th = rng.uniform(-0.5, 0.5, (4, 3, b))
+    together = [_step(swarm, v_ref[k], th_ref[k], v[k], th[k]) for k in range(3)]
+    for i, params in enumerate(sets):
+        one = FuzzyController(params)
+        one.reset(_context(1))
+        for k in range(3):
+            sl = slice(i, i + 1)
+            assert np.array_equal(
+                _step(one, v_ref[k, sl], th_ref[k, sl], v[k, sl], th[k, sl]), together[k][sl]
+            )
+
+
 MIXED = [
     {},
     {"velocity_k_e": 5.0, "velocity_u_r2": 0.4, "azimuth_e_c3": 0.6},

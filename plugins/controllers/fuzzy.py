@@ -9,7 +9,9 @@ Batch invariance: both FLCs use the toolkit's partition path (fapf_core.fuzzy.pa
 tables per distinct parameter set, so an episode's commands are bit-identical whatever else is
 in its batch (a PSO swarm evaluates its particles in one batch).  The two FLCs are evaluated as
 one of 2B items (same rule table, per-item MFs), built at the first reset and kept, with its
-tables (with many parameter sets, each when first needed): a few numpy calls per step.
+tables (with many parameter sets, each when first needed).  A period of the whole batch is one
+compiled call, which reads both FLCs through the partition kernel (and, where a parameter set's
+tables are still missing, a second one once Python has built them).
 
 The 24 tunable parameters (our interpretation, paper-notes §6.2): per FLC the gains k_e, k_de,
 k_u and, for each of e, de, u, three numbers giving the label centres 0 < c1 < c2 < c3 <= 1:
@@ -25,13 +27,17 @@ from pathlib import Path
 import numpy as np
 
 from fapf_core.fuzzy.inference import Mamdani
+from fapf_core.fuzzy.partition import MISSING, Packed, partition_value
 from fapf_core.fuzzy.pd import centres_from_ratios, pd_flc
 from fapf_core.fuzzy.plots import plot_activations
 from fapf_core.interfaces import Command, Context, Controller, Observation, Reference
-from fapf_core.mathutil import mix_saturated, wrap
+from fapf_core.jit import kernel, wrap
+from fapf_core.mathutil import saturate_forward_first
 from fapf_core.params import Params, param
 
 Array = np.ndarray
+Tuple2 = tuple[float, float]
+Tuple4 = tuple[float, float, float, float]
 FLCS = ("velocity", "azimuth")
 VARIABLES = ("e", "de", "u")
 
@@ -119,59 +125,36 @@ class FuzzyController(Controller):
         centres = np.concatenate([centres_from_ratios(*row) for row in ratios])
         return centres[:1] if np.all(centres == centres[0]) else centres
 
-    def _gains(self, k: str) -> np.ndarray:
-        return np.concatenate([getattr(self.p, f"{role}_k_{k}") for role in FLCS])  # (2B,)
-
     def reset(self, ctx: Context) -> None:
-        self.flc.fast_path  # noqa: B018 (build it and its tables now, not in the first step)
-        self.k_e, self.k_u = self._gains("e"), self._gains("u")
-        self.k_de_per_dt = self._gains("de") / ctx.dt
-        self.limit = ctx.spec.tau_max
-        self.previous: np.ndarray | None = None
+        partition = self.flc.partition  # built now with its tables, not in the first step
+        if partition is None:
+            raise ValueError("fuzzy: the FLCs' labels must partition their universes")
+        self._partition = partition
+        columns = [getattr(self.p, f"{role}_k_{k}") for role in FLCS for k in ("e", "de", "u")]
+        columns[1], columns[4] = columns[1] / ctx.dt, columns[4] / ctx.dt  # k_de / dt
+        columns.append(ctx.spec.tau_max)
+        self.episodes = np.stack([np.broadcast_to(c, (self.batch,)) for c in columns], axis=1)
+        self.state = np.zeros((self.batch, 5))
 
     def control(self, ref: Reference, obs: Observation) -> Command:
-        error = self._error(ref.v, obs.velocity[:, 0], ref.theta, obs.pose[:, 2])
-        e, de = self._scaled(error, self.previous)
-        self.previous = error
-        u = self.k_u * self.flc(e, de)  # the FLC saturates E and DE to its universe [-1, 1]
-        return Command(mix_saturated(u[: self.batch], u[self.batch :], self.limit), "torque")
-
-    def _error(self, v_ref: Array, v: Array, theta_ref: Array, theta: Array) -> Array:
-        """(2B,): velocity errors, then heading errors."""
-        return np.concatenate((v_ref - v, wrap(theta_ref - theta)))
-
-    def _scaled(self, error: Array, previous: Array | None) -> tuple[Array, Array]:
-        """k_e e and k_de de/dt, each (2B,), before saturation."""
-        if previous is None:
-            return self.k_e * error, np.zeros_like(error)
-        change = error - previous
-        change[self.batch :] = wrap(change[self.batch :])
-        return self.k_e * error, self.k_de_per_dt * change
-
-    def _normalised(self, error: Array, previous: Array | None) -> tuple[Array, Array]:
-        """The FLC inputs E = sat(k_e e), DE = sat(k_de de/dt), each (2B,)."""
-        e, de = self._scaled(error, previous)
-        return np.clip(e, -1.0, 1.0), np.clip(de, -1.0, 1.0)
+        out = np.empty((self.batch, 2))
+        args = (self.episodes, self.state, ref.v, ref.theta, obs.velocity, obs.pose)
+        if _control(*args, self._partition.packed, out):  # some parameter sets' tables missing
+            missing = self.state[:, 3:].T.ravel() == MISSING  # FLC items: velocity, azimuth
+            self._partition.build(np.flatnonzero(missing))
+            _control(*args, self._partition.packed, out)
+        return Command(out, "torque")
 
     def inputs_at(self, trajectory: dict[str, Array], step: int) -> dict[str, tuple[Array, Array]]:
         """The (E, DE) each FLC saw at `step` of a recorded episode run with this controller."""
-
-        def error(k: int) -> Array:
-            return self._error(
-                trajectory["v_ref"][k],
-                trajectory["velocity"][k, :, 0],
-                trajectory["theta_ref"][k],
-                trajectory["odom"][k, :, 2],
-            )
-
-        e, de = self._normalised(error(step), error(step - 1) if step > 0 else None)
-        return {
-            role: (
-                e[i * self.batch : (i + 1) * self.batch],
-                de[i * self.batch : (i + 1) * self.batch],
-            )
-            for i, role in enumerate(FLCS)
-        }
+        state = np.zeros((self.batch, 5))
+        if step > 0:
+            state[:, :2] = _errors(trajectory, step - 1, self.batch)
+            state[:, 2] = 1.0
+        e = _errors(trajectory, step, self.batch)
+        inputs = np.array([_inputs(self.episodes[b], state[b], *e[b]) for b in range(self.batch)])
+        inputs = np.clip(inputs, -1.0, 1.0)  # the FLCs saturate their inputs to [-1, 1]
+        return {role: (inputs[:, 2 * i], inputs[:, 2 * i + 1]) for i, role in enumerate(FLCS)}
 
     def plot_activations_at(
         self, trajectory: dict[str, Array], step: int, folder: str | Path, episode: int = 0
@@ -193,3 +176,63 @@ class FuzzyController(Controller):
                 )
             )
         return paths
+
+
+def _errors(trajectory: dict[str, Array], step: int, batch: int) -> Array:
+    """(B, 2): the velocity and heading errors of a recorded step."""
+    v_ref, theta_ref, velocity, pose = (
+        trajectory[k][step] for k in ("v_ref", "theta_ref", "velocity", "odom")
+    )
+    return np.array([_error(v_ref, theta_ref, velocity, pose, b) for b in range(batch)])
+
+
+@kernel
+def _error(v_ref: Array, theta_ref: Array, velocity: Array, pose: Array, b: int) -> Tuple2:
+    """Velocity and heading errors of episode b: v_ref - v and wrap(theta_ref - theta)."""
+    return v_ref[b] - velocity[b, 0], wrap(theta_ref[b] - pose[b, 2])
+
+
+@kernel
+def _inputs(gains: Array, state: Array, e_v: float, e_t: float) -> Tuple4:
+    """k_e e and k_de de/dt of the velocity FLC, then of the azimuth FLC, before saturation;
+    de/dt is 0 without a previous error (state[2] == 0)."""
+    if not state[2]:
+        return gains[0] * e_v, 0.0, gains[3] * e_t, 0.0
+    d_v, d_t = e_v - state[0], wrap(e_t - state[1])
+    return gains[0] * e_v, gains[1] * d_v, gains[3] * e_t, gains[4] * d_t
+
+
+@kernel
+def _control(
+    episodes: Array,
+    state: Array,
+    v_ref: Array,
+    theta_ref: Array,
+    velocity: Array,
+    pose: Array,
+    flc: Packed,
+    out: Array,
+) -> int:
+    """One period of every episode: torques into out (B, 2); how many episodes miss FLC tables
+    (their previous errors are then kept, to call again once the tables are built).
+
+    episodes (B, 7): k_e, k_de / dt, k_u of the velocity FLC, of the azimuth FLC, tau_max;
+    state (B, 5): previous errors (velocity, azimuth), 1 once there are some, and this period's
+    FLC outputs (MISSING where tables are missing); `flc` packs both FLCs, items b and B + b.
+    """
+    batch, missing = len(out), 0
+    for b in range(batch):
+        gains, now = episodes[b], state[b]
+        x_v, dx_v, x_t, dx_t = _inputs(gains, now, *_error(v_ref, theta_ref, velocity, pose, b))
+        now[3] = partition_value(flc, x_v, dx_v, b)  # the FLC saturates its inputs to [-1, 1]
+        now[4] = partition_value(flc, x_t, dx_t, batch + b)
+        if now[3] == MISSING or now[4] == MISSING:
+            missing += 1
+            continue
+        forward, turn = saturate_forward_first(gains[2] * now[3], gains[5] * now[4], gains[6])
+        out[b, 0], out[b, 1] = forward + turn, forward - turn
+    if missing == 0:
+        for b in range(batch):
+            state[b, 0], state[b, 1] = _error(v_ref, theta_ref, velocity, pose, b)
+            state[b, 2] = 1.0
+    return missing
