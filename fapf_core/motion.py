@@ -2,11 +2,44 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .jit import kernel
+
 Array = np.ndarray
+
+
+@kernel
+def interp(t: float, times: Array, values: Array) -> float:
+    """values at time t, linear between the sorted `times` and held beyond them: np.interp's
+    result for one t, to the bit (its search, its formula and its fallback when that is NaN)."""
+    last = len(times) - 1
+    if math.isnan(t):
+        return t
+    if t > times[last]:
+        return values[last]
+    if t < times[0]:
+        return values[0]
+    lo, hi = 0, last + 1  # find the last j with times[j] <= t
+    while lo < hi:
+        mid = lo + (hi - lo) // 2
+        if t >= times[mid]:
+            lo = mid + 1
+        else:
+            hi = mid
+    j = lo - 1
+    if j == last or times[j] == t:
+        return values[j]
+    slope = (values[j + 1] - values[j]) / (times[j + 1] - times[j])
+    out = slope * (t - times[j]) + values[j]
+    if math.isnan(out):
+        out = slope * (t - times[j + 1]) + values[j + 1]
+        if math.isnan(out) and values[j] == values[j + 1]:
+            out = values[j]
+    return out
 
 
 @dataclass(frozen=True)
@@ -17,12 +50,9 @@ class Path:
     points: Array
 
     def position(self, t: float) -> Array:
-        return np.array(
-            [
-                np.interp(t, self.times, self.points[:, 0]),
-                np.interp(t, self.times, self.points[:, 1]),
-            ]
-        )
+        x, y = self.points[:, 0], self.points[:, 1]
+        t = float(t)
+        return np.array([interp(t, self.times, x), interp(t, self.times, y)])
 
 
 def waypoint_path(points: Array, speed: float, mode: str, horizon: float) -> Path:

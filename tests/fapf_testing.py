@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from fapf_core.build import make
 from fapf_core.episode import LoopSettings, run_episode
 from fapf_core.scenario import load_scenario
@@ -52,3 +54,9 @@ def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     return subprocess.run(
         [str(exe), *args], capture_output=True, text=True, cwd=cwd, env=env, timeout=300
     )
+
+
+def clearance(world, points, t=0.0):
+    """Signed clearance (B,) of points (B, 2) in a World at time t: its scan without rays."""
+    no_rays = np.empty((len(points), 0))
+    return world.scan(np.asarray(points, float), no_rays, no_rays, t)[1]

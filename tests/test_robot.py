@@ -1,5 +1,8 @@
 """Physics of the simulated robot against closed forms; sensors, encoders, odometry, collisions."""
 
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 from fapf_plugins.robots.sim import SimRobot, discretise
@@ -21,6 +24,13 @@ def open_field(**extra):
         },
         "inline",
     )
+
+
+def barn_fields(spec="barn:3"):
+    os.environ.setdefault("FAPF_DATA", str(Path(__file__).parent / "data"))
+    from fapf_core.study.sources import load_scenarios
+
+    return load_scenarios(spec)
 
 
 def drive(robot, values, kind, seconds, scenario=None):
@@ -130,11 +140,44 @@ def test_collision_is_detected_on_contact():
     assert robot.pose[0, 0] > 1.6 and truth.collided[0] and truth.clearance[0] < 0
 
 
-def test_wrong_command_kind_is_refused():
+def test_wrong_command_kind_or_shape_is_refused():
     robot = SimRobot()
     robot.reset(open_field(), DT)
     with pytest.raises(ValueError, match="needs torque commands"):
         robot.act(Command(np.zeros((1, 2)), "wheel_speed"))
+    with pytest.raises(ValueError, match=r"command values must be \(1, 2\), got \(2, 2\)"):
+        robot.act(Command(np.zeros((2, 2)), "torque"))
+
+
+def test_observations_share_only_the_read_only_sensor_layout():
+    robot = SimRobot([{}, {"ir_noise_std": 0.05}])
+    robot.reset(open_field(circles=[{"center": [1.5, 0], "radius": 0.5}]), DT)
+    first = robot.sense()
+    robot.act(Command(np.ones((2, 2)), "torque"))
+    second = robot.sense()
+    assert second.ir_angles is first.ir_angles and not first.ir_angles.flags.writeable
+    for key in ("t", "pose", "velocity", "ir", "goal"):
+        a, b = getattr(first, key), getattr(second, key)
+        assert not np.shares_memory(a, b) and b.flags.c_contiguous, key
+    assert second.t.tolist() == [DT, DT] and second.goal.tolist() == [[40, 0], [40, 0]]
+
+
+def test_an_episode_does_not_depend_on_the_rest_of_its_batch():
+    (barn,) = barn_fields()
+    mixed = [
+        {"ir_noise_std": 0.05, "payload_mass": 20.0},
+        {"ir_noise_std": 0.02},
+        {"preset": "rover5"},
+    ]
+    batch, alone = SimRobot(mixed, seed=[4, 5, 6]), SimRobot(mixed[1:2], seed=5)
+    torques = np.random.default_rng(0).uniform(-1, 2, (60, 3, 2))
+    for robot, rows in ((batch, slice(None)), (alone, slice(1, 2))):
+        robot.reset(barn, DT)
+        for u in torques:
+            robot.act(Command(u[rows], "torque"))
+    assert np.array_equal(batch.pose[1], alone.pose[0])
+    assert np.array_equal(batch.sense().ir[1], alone.sense().ir[0])
+    assert np.array_equal(batch.truth().clearance[1], alone.truth().clearance[0])
 
 
 @pytest.mark.parametrize(

@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from fapf_plugins.scenarios.barn import BarnSource, _path_length
+from fapf_testing import clearance
 
 from fapf_core.errors import ConfigError
 from fapf_core.registry import get_registry
@@ -47,10 +48,10 @@ def test_barn_grid_start_goal_and_walls_follow_the_dataset():
     free = [(r, c) for r in range(30) for c in range(30) if not grid[r, c]]
     r, c = free[len(free) // 2]
     centre = np.array([[-4.425 + 0.15 * r, 5.175 + 0.15 * c]])
-    assert world.clearance(centre, 0.0)[0] > 0  # a free cell's centre is free in the world
+    assert clearance(world, centre)[0] > 0  # a free cell's centre is free in the world
     blocked = np.array([[-4.425 + 0.15 * 0, 5.175 + 0.15 * 10]])  # row 0 is a side wall
-    assert world.clearance(blocked, 0.0)[0] <= 0
-    assert world.clearance(np.array([[-2.25, 0.05]]), 0.0)[0] <= 0  # the corridor's back wall
+    assert clearance(world, blocked)[0] <= 0
+    assert clearance(world, np.array([[-2.25, 0.05]]))[0] <= 0  # the corridor's back wall
 
 
 def test_barn_score_follows_the_challenge_formula():
@@ -94,7 +95,7 @@ def test_movingai_pairs_are_seeded_free_and_connected():
     assert label == "movingai:maze-32-32-2:0" and sc.bounds == (0.0, 0.0, 16.0, 16.0)
     world = World.from_scenario(sc)
     points = np.array([sc.start.pose[:2], sc.goal.position])
-    assert (world.clearance(points, 0.0) > 0).all()
+    assert (clearance(world, points) > 0).all()
     assert np.linalg.norm(points[1] - points[0]) >= 0.5  # at least min_distance cells of path
 
 

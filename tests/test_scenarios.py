@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from fapf_testing import clearance
 
 from fapf_core.errors import ConfigError
 from fapf_core.scenario import builtin_scenarios, load_scenario
@@ -72,8 +73,8 @@ def test_grid_and_walls_become_closed_obstacles():
     assert len(world.segments) > 40
     inside_wall = np.array([[7.5, 13.5]])  # a '#' cell of the maze
     free = np.array([[0.0, 0.0]])
-    assert world.clearance(inside_wall, 0.0)[0] < 0
-    assert world.clearance(free, 0.0)[0] > 0.5
+    assert clearance(world, inside_wall)[0] < 0
+    assert clearance(world, free)[0] > 0.5
     ushape = World.from_scenario(load_scenario("ushape"))
     assert len(ushape.polygons) == 3 and len(ushape.segments) == 12
 

@@ -14,7 +14,6 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import model_validator
 
-from fapf_core import noise
 from fapf_core.interfaces import (
     Command,
     Context,
@@ -24,9 +23,10 @@ from fapf_core.interfaces import (
     Truth,
     ray_groups,
 )
-from fapf_core.mathutil import rotate, unit, wrap
 from fapf_core.params import Directions, Params, param
 from fapf_core.world import World
+
+from . import sim_kernels as kernels
 
 #: The two parameter sets of paper-notes 5.3; both are assumptions, not the paper's Table 1.
 PRESETS: dict[str, dict[str, float]] = {
@@ -138,7 +138,9 @@ class SimRobot(Robot):
     """Differential drive with IR sensors, encoders and odometry, in a simulated world.
 
     The world is scanned once per step, after moving: the same pass gives the IR ranges that
-    the next sense() returns and the clearance that truth() reports.
+    the next sense() returns and the clearance that truth() reports.  Each episode's state and
+    constants are rows of two blocks that the compiled kernels of sim_kernels advance; `pose`,
+    `state` (v, omega, theta), `applied`, `counts`, `odom` and `measured` are views of them.
     """
 
     name = "sim"
@@ -151,16 +153,20 @@ class SimRobot(Robot):
         if set(p.model.tolist()) != {self.model}:
             raise ValueError("sim: all episodes of one batch need the same 'model'")
         self.world, self.dt, self.t, self.step = World.from_scenario(scenario), dt, 0.0, 0
-        ad, bd = discretise(p, dt)
-        self.abd = np.concatenate((ad, bd), axis=2)  # x' = [Ad Bd] [x; u]
-        self.pose = np.tile(np.asarray(scenario.start.pose, float), (n, 1))
-        self.xu = np.zeros((n, 5))  # state v, omega, theta and the applied command
+        self.ir_angles = p.ir_angles.astype(float)
+        self.ir_angles.flags.writeable = False  # shared by every observation
+        self.ir_groups = ray_groups(self.ir_angles)
+        self.x = np.zeros((n, kernels.RANGES + self.ir_angles.shape[1]))
+        self.pose, self.xu = (
+            self.x[:, kernels.POSE : kernels.POSE + 3],
+            self.x[:, kernels.XU : kernels.XU + 5],
+        )
         self.state, self.applied = self.xu[:, :3], self.xu[:, 3:]
+        self.counts = self.x[:, kernels.COUNTS : kernels.COUNTS + 2]
+        self.odom = self.x[:, kernels.ODOM : kernels.ODOM + 3]
+        self.measured = self.x[:, kernels.MEASURED : kernels.MEASURED + 2]
+        self.pose[:] = self.odom[:] = np.asarray(scenario.start.pose, float)
         self.state[:, 2] = self.pose[:, 2]
-        self.wheel_angle = np.zeros((n, 2))
-        self.counts = np.zeros((n, 2))
-        self.odom = self.pose.copy()
-        self.measured = np.zeros((n, 2))
         self.spec = RobotSpec(
             p.tau_max,
             p.v_max,
@@ -170,57 +176,64 @@ class SimRobot(Robot):
             "torque" if self.model == "dynamic" else "wheel_speed",
             accel_max(p),
         )
-        self._constants(p)
-        self._scan()
+        self.consts = self._constants(p)
+        kernels.scan(self.x, self.consts, self.t, *self.world.packed)
         return Context(world=self.world, spec=self.spec, dt=dt, batch=n)
 
-    def _constants(self, p: Any) -> None:
-        """Per-episode constants of the step, as (B, 1) or (B, 2) columns."""
+    def _constants(self, p: Any) -> np.ndarray:
+        """Per-episode constants of the step, (B, C) in the column order of sim_kernels."""
         limit = p.tau_max if self.model == "dynamic" else p.v_max / p.wheel_radius
-        self.u_max = limit[:, None]
-        self.ir_angles = p.ir_angles.astype(float)
-        self.ir_angles.flags.writeable = False  # shared by every observation
-        self.ir_cos, self.ir_sin = np.cos(self.ir_angles), np.sin(self.ir_angles)  # to heading
-        self.ir_groups = ray_groups(self.ir_angles)
-        self.ir_low, self.ir_high = p.ir_min[:, None], p.ir_range[:, None]
-        self.foot = p.footprint_radius
-        self.max_range = p.ir_range + p.footprint_radius
-        self.noisy = bool(np.any(p.ir_noise_std > 0))
-        self.wheel_track = p.half_track[:, None] * SIGNS  # [b, -b]
-        self.counts_per_rad = (p.encoder_cpr / (2 * np.pi))[:, None]
-        self.per_wheel_radius = 1 / p.wheel_radius[:, None]
         metres_per_count = 2 * np.pi * p.wheel_radius * p.odometry_scale / p.encoder_cpr
-        # counts (right + left, right - left) -> (du, dtheta) = metres * (1/2, 1/(2b))
-        self.count_motion = np.column_stack(
-            (metres_per_count / 2, metres_per_count / (2 * p.half_track))
-        )
-        self.filter_keep = p.velocity_filter[:, None]
-        self.filter_gain = (1 - p.velocity_filter)[:, None] / self.dt
-
-    def _scan(self) -> None:
-        """Ray cast and clearance at the current pose and time, for sense() and truth()."""
-        cos, sin = rotate(self.ir_cos, self.ir_sin, self.pose[:, 2])
-        self.ranges, self.clearance = self.world.scan(
-            self.pose[:, :2], cos, sin, self.t, self.max_range
+        ad, bd = discretise(p, self.dt)
+        return np.column_stack(
+            (
+                limit,
+                p.footprint_radius,
+                p.ir_range + p.footprint_radius,  # max_range from the centre
+                p.ir_min,
+                p.ir_range,
+                p.ir_noise_std,
+                p.wheel_radius,
+                p.half_track,
+                p.encoder_cpr / (2 * np.pi),  # counts per wheel radian
+                1 / p.wheel_radius,
+                metres_per_count / 2,  # counts (right + left) -> forward motion
+                metres_per_count / (2 * p.half_track),  # counts (right - left) -> turn
+                p.velocity_filter,
+                (1 - p.velocity_filter) / self.dt,
+                np.concatenate((ad, bd), axis=2).reshape(self.batch, 15),  # [Ad Bd]
+                np.cos(self.ir_angles),
+                np.sin(self.ir_angles),
+            )
         )
 
     def sense(self) -> Observation:
-        p = self.p
-        ranges = self.ranges - self.foot[:, None]
-        if self.noisy:
-            ranges += p.ir_noise_std[:, None] * noise.gaussian(
-                self.seeds, self.step, ranges.shape[1]
-            )
-        ranges = np.minimum(np.maximum(ranges, self.ir_low), self.ir_high)
-        goal = np.empty((self.batch, 2))
-        goal[:] = self.world.goal_at(self.t)
+        n, rays = self.batch, self.ir_angles.shape[1]
+        pose, velocity, ir, goal = (
+            np.empty((n, 3)),
+            np.empty((n, 2)),
+            np.empty((n, rays)),
+            np.empty((n, 2)),
+        )
+        kernels.sense(
+            self.x,
+            self.consts,
+            self.seeds,
+            self.step,
+            self.t,
+            *self.world.packed,
+            pose,
+            velocity,
+            ir,
+            goal,
+        )
         return Observation(
-            np.full(self.batch, self.t),
-            self.odom.copy(),
-            self.measured.copy(),
-            ranges,
+            np.full(n, self.t),
+            pose,
+            velocity,
+            ir,
             self.ir_angles,
-            p.ir_range,
+            self.p.ir_range,
             goal,
             self.ir_groups,
         )
@@ -230,42 +243,13 @@ class SimRobot(Robot):
             raise ValueError(
                 f"sim ({self.model} model) needs {self.spec.accepts} commands, got {command.kind}"
             )
-        u = np.minimum(np.maximum(command.values, -self.u_max), self.u_max, out=self.applied)
-        if self.model == "dynamic":
-            new = np.einsum("bij,bj->bi", self.abd, self.xu)
-            v_mean = 0.5 * (self.state[:, 0] + new[:, 0])
-            turn = new[:, 2] - self.state[:, 2]
-            self.state[:] = new
-        else:
-            r = self.p.wheel_radius
-            v_mean = 0.5 * r * (u[:, 0] + u[:, 1])
-            turn = 0.5 * r / self.p.half_track * (u[:, 0] - u[:, 1]) * self.dt
-            self.state[:, 0], self.state[:, 1] = v_mean, turn / self.dt
-            self.state[:, 2] += turn
-        self._move(v_mean, turn)
-        self._odometry(v_mean, turn)
+        values = np.asarray(command.values, dtype=float)
+        if values.shape != (self.batch, 2):
+            raise ValueError(f"sim: command values must be ({self.batch}, 2), got {values.shape}")
         self.t, self.step = self.t + self.dt, self.step + 1
-        self._scan()
-
-    def _move(self, v_mean: np.ndarray, turn: np.ndarray) -> None:
-        """Exact arc for constant speed and turn rate over the step: chord = v dt sinc(turn/2)."""
-        half = 0.5 * turn
-        sinc = np.divide(np.sin(half), half, out=np.ones_like(half), where=half != 0)
-        chord = v_mean * self.dt * sinc
-        self.pose[:, :2] += chord[:, None] * unit(self.pose[:, 2] + half)
-        self.pose[:, 2] = self.state[:, 2] = wrap(self.state[:, 2])
-
-    def _odometry(self, v_mean: np.ndarray, turn: np.ndarray) -> None:
-        """Encoder counts from the wheel rotation, then the odometry equations (notes 9.3)."""
-        along = (v_mean * self.dt)[:, None]
-        self.wheel_angle += (along + turn[:, None] * self.wheel_track) * self.per_wheel_radius
-        counts = np.floor(self.wheel_angle * self.counts_per_rad)
-        dn, self.counts = counts - self.counts, counts
-        motion = (dn[:, :1] + dn[:, 1:] * SIGNS) * self.count_motion  # [du, dtheta]
-        self.odom[:, 2] = wrap(self.odom[:, 2] + motion[:, 1])
-        self.odom[:, :2] += motion[:, :1] * unit(self.odom[:, 2])
-        self.measured = self.filter_keep * self.measured + self.filter_gain * motion
+        dynamic = self.model == "dynamic"
+        kernels.act(self.x, self.consts, values, self.dt, dynamic, self.t, *self.world.packed)
 
     def truth(self) -> Truth:
-        clear = self.clearance - self.foot
+        clear = self.x[:, kernels.CLEARANCE] - self.p.footprint_radius
         return Truth(self.pose.copy(), clear < 0, clear)

@@ -1,0 +1,174 @@
+"""One control period of the simulated robot, compiled: the kernels behind SimRobot.
+
+Each episode is one row of two blocks: its state (B, RANGES + K), advanced by `act`, and its
+constants (B, IR_COS + 2 K), packed at reset (sim.py); both are read by column below.  `act`
+applies a command for one period (dynamics or kinematics, exact arc, encoders, odometry,
+velocity filter) and scans the world at the new pose; `sense` turns the scan into IR readings
+(noise, footprint, clipping) and copies out the odometry and the goal.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fapf_core import noise
+from fapf_core.jit import kernel, wrap
+from fapf_core.world import Packed, circles_at, goal_position, scan_point, unpack
+
+Array = np.ndarray
+
+# state columns
+POSE = 0  # true x, y, theta
+XU = 3  # the model's v, omega, theta, then the applied command (right, left)
+WHEELS = 8  # wheel angles, rad (right, left)
+COUNTS = 10  # encoder counts (right, left)
+ODOM = 12  # odometry x, y, theta
+MEASURED = 15  # filtered v, omega from the encoders
+CLEARANCE = 17  # of the robot's centre
+RANGES = 18  # (K,) from the robot's centre along each ray
+
+# constant columns
+U_MAX, FOOT, MAX_RANGE, IR_LOW, IR_HIGH, NOISE_STD = 0, 1, 2, 3, 4, 5
+WHEEL_RADIUS, HALF_TRACK, COUNTS_PER_RAD, PER_WHEEL_RADIUS = 6, 7, 8, 9
+COUNT_FORWARD, COUNT_TURN, FILTER_KEEP, FILTER_GAIN = 10, 11, 12, 13  # odometry per count
+ABD = 14  # (15,) the 3 x 5 matrix [Ad Bd] of the dynamic model, row by row
+IR_COS = 29  # (K,) cos, then (K,) sin of the sensor directions relative to the heading
+
+
+@kernel
+def _model_row(c: Array, row: int, xu: Array) -> float:
+    """Row `row` of [Ad Bd] [x; u], summed in the order of the numpy einsum it replaced (two
+    lanes, even and odd terms, added last)."""
+    a = ABD + 5 * row
+    even = (c[a] * xu[0] + c[a + 2] * xu[2]) + c[a + 4] * xu[4]
+    return even + (c[a + 1] * xu[1] + c[a + 3] * xu[3])
+
+
+@kernel
+def _drive(x: Array, c: Array, command: Array, dt: float, dynamic: bool) -> tuple[float, float]:
+    """Apply the saturated command to the model (x, c: one episode's rows); return the mean
+    speed and the turn over the period."""
+    xu = x[XU : XU + 5]
+    xu[3] = min(max(command[0], -c[U_MAX]), c[U_MAX])
+    xu[4] = min(max(command[1], -c[U_MAX]), c[U_MAX])
+    if dynamic:
+        v, omega, theta = _model_row(c, 0, xu), _model_row(c, 1, xu), _model_row(c, 2, xu)
+        v_mean, turn = 0.5 * (xu[0] + v), theta - xu[2]
+        xu[0], xu[1], xu[2] = v, omega, theta
+    else:
+        r = c[WHEEL_RADIUS]
+        v_mean = 0.5 * r * (xu[3] + xu[4])
+        turn = 0.5 * r / c[HALF_TRACK] * (xu[3] - xu[4]) * dt
+        xu[0], xu[1], xu[2] = v_mean, turn / dt, xu[2] + turn
+    return v_mean, turn
+
+
+@kernel
+def _move(x: Array, v_mean: float, turn: float, dt: float) -> None:
+    """Exact arc for constant speed and turn rate over the step: chord = v dt sinc(turn/2)."""
+    half = 0.5 * turn
+    sinc = math.sin(half) / half if half != 0 else 1.0
+    chord = v_mean * dt * sinc
+    heading = x[POSE + 2] + half
+    x[POSE] += chord * math.cos(heading)
+    x[POSE + 1] += chord * math.sin(heading)
+    x[POSE + 2] = x[XU + 2] = wrap(x[XU + 2])
+
+
+@kernel
+def _odometry(x: Array, c: Array, v_mean: float, turn: float, dt: float) -> None:
+    """Encoder counts from the wheel rotation, then the odometry equations (notes 9.3)."""
+    along = v_mean * dt
+    x[WHEELS] += (along + turn * c[HALF_TRACK]) * c[PER_WHEEL_RADIUS]
+    x[WHEELS + 1] += (along + turn * -c[HALF_TRACK]) * c[PER_WHEEL_RADIUS]
+    right = math.floor(x[WHEELS] * c[COUNTS_PER_RAD])
+    left = math.floor(x[WHEELS + 1] * c[COUNTS_PER_RAD])
+    d_right, d_left = right - x[COUNTS], left - x[COUNTS + 1]
+    x[COUNTS], x[COUNTS + 1] = right, left
+    forward = (d_right + d_left) * c[COUNT_FORWARD]
+    rotation = (d_right - d_left) * c[COUNT_TURN]
+    x[ODOM + 2] = wrap(x[ODOM + 2] + rotation)
+    x[ODOM] += forward * math.cos(x[ODOM + 2])
+    x[ODOM + 1] += forward * math.sin(x[ODOM + 2])
+    x[MEASURED] = c[FILTER_KEEP] * x[MEASURED] + c[FILTER_GAIN] * forward
+    x[MEASURED + 1] = c[FILTER_KEEP] * x[MEASURED + 1] + c[FILTER_GAIN] * rotation
+
+
+@kernel
+def _scan(x: Array, c: Array, w: Packed, circles: Array, cos: Array, sin: Array) -> None:
+    """Ranges and clearance of the world at the episode's true pose (cos, sin: scratch (K,))."""
+    k = cos.shape[0]
+    heading_cos, heading_sin = math.cos(x[POSE + 2]), math.sin(x[POSE + 2])
+    for j in range(k):
+        ray_cos, ray_sin = c[IR_COS + j], c[IR_COS + k + j]
+        cos[j] = heading_cos * ray_cos - heading_sin * ray_sin
+        sin[j] = heading_sin * ray_cos + heading_cos * ray_sin
+    x[CLEARANCE] = scan_point(w, circles, x[POSE], x[POSE + 1], cos, sin, c[MAX_RANGE], x[RANGES:])
+
+
+@kernel
+def scan(state: Array, consts: Array, t: float, values: Array, index: Array) -> None:
+    """Scan the world (World.packed) at time t from every episode's true pose."""
+    w = unpack(values, index)
+    circles = circles_at(w, t)
+    k = state.shape[1] - RANGES
+    cos, sin = np.empty(k), np.empty(k)
+    for b in range(state.shape[0]):
+        _scan(state[b], consts[b], w, circles, cos, sin)
+
+
+@kernel
+def act(
+    state: Array,
+    consts: Array,
+    command: Array,
+    dt: float,
+    dynamic: bool,
+    t: float,
+    values: Array,
+    index: Array,
+) -> None:
+    """One period of every episode under `command` (B, 2), then the scan at the new time t."""
+    w = unpack(values, index)
+    circles = circles_at(w, t)
+    k = state.shape[1] - RANGES
+    cos, sin = np.empty(k), np.empty(k)
+    for b in range(state.shape[0]):
+        x, c = state[b], consts[b]
+        v_mean, turn = _drive(x, c, command[b], dt, dynamic)
+        _move(x, v_mean, turn, dt)
+        _odometry(x, c, v_mean, turn, dt)
+        _scan(x, c, w, circles, cos, sin)
+
+
+@kernel
+def sense(
+    state: Array,
+    consts: Array,
+    seeds: Array,
+    step: int,
+    t: float,
+    values: Array,
+    index: Array,
+    pose: Array,
+    velocity: Array,
+    ir: Array,
+    goal: Array,
+) -> None:
+    """Fill the observation's odometry pose (B, 3), velocity (B, 2), IR readings (B, K) (scan
+    minus footprint, plus noise of step `step`, clipped) and goal (B, 2) at time t."""
+    gx, gy = goal_position(unpack(values, index), t)
+    k = ir.shape[1]
+    for b in range(state.shape[0]):
+        x, c = state[b], consts[b]
+        pose[b] = x[ODOM : ODOM + 3]
+        velocity[b] = x[MEASURED : MEASURED + 2]
+        key = noise.key(seeds[b], step)
+        for j in range(k):
+            reading = x[RANGES + j] - c[FOOT]
+            if c[NOISE_STD] > 0:
+                reading += c[NOISE_STD] * noise.gaussian(key, j, k)
+            ir[b, j] = min(max(reading, c[IR_LOW]), c[IR_HIGH])
+        goal[b, 0], goal[b, 1] = gx, gy
