@@ -4,10 +4,14 @@ An episode ends when the robot's true position is within the goal tolerance ("go
 footprint touches an obstacle ("collision"), it leaves the world bounds ("out_of_bounds"),
 it has made no headway for `stall_time` ("stall": the local-minimum case, see
 fapf_core.stall), or at the scenario's time limit ("timeout").
+
+A period's bookkeeping of the whole batch (metrics, stall detection, endings) is one compiled
+call; an episode that ended keeps its values while the batch steps on without it.
 """
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field
 from typing import Any
@@ -15,10 +19,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .interfaces import BatchPlugin, Controller, Planner, Robot
-from .metrics import MetricsAccumulator
+from . import metrics, stall
+from .interfaces import BatchPlugin, Controller, Observation, Planner, Reference, Robot, Truth
+from .jit import kernel
 from .scenario import Scenario
-from .stall import StallDetector
 
 Array = np.ndarray
 REASONS = ("goal", "collision", "out_of_bounds", "stall", "timeout")
@@ -93,27 +97,108 @@ def _check_batch(plugins: list[BatchPlugin]) -> int:
     return plugins[0].batch
 
 
-class _Endings:
-    """Why and after how many periods each episode ended; ended episodes keep stepping."""
+#: rows of the loop's own state, after the metrics' and the stall detector's: why each episode
+#: ended (0 while it runs, else 1 + its index in REASONS), after how many periods, and its
+#: odometry position error (x, y) at the start of its last period
+REASON, END_STEP, ERROR_X, ERROR_Y = range(4)
+STALL = metrics.ROWS  # first row of the stall detector's state
+ENDS = STALL + stall.ROWS  # first row of the loop's own
+ROWS = ENDS + 4
+GOAL, COLLISION, OUTSIDE, STALLED, TIMEOUT = range(1, 6)  # 1 + index in REASONS
 
-    def __init__(self, batch: int) -> None:
-        self.reason = np.full(batch, "", dtype=object)
-        self.end_step = np.zeros(batch, dtype=int)
-        self.odom_error = np.zeros(batch)
-        self.running = np.ones(batch, dtype=bool)
 
-    def end(self, ended: Array, step: int, hits: list[tuple[str, Array]], error: Array) -> None:
-        """Episodes `ended` (B,) stop after `step` periods, each for the first (reason, flags)
-        of `hits` that holds for it; `error` (B, 2) is the odometry position error at the start
-        of their last period."""
-        unset = ended.copy()
-        for name, hit in hits:
-            mark = unset & hit
-            self.reason[mark] = name
-            unset &= ~mark
-        self.end_step[ended] = step
-        self.odom_error[ended] = np.hypot(error[ended, 0], error[ended, 1])
-        self.running &= ~ended
+@kernel
+def _bookkeeping(
+    state: Array,
+    limits: Array,
+    step: int,
+    t: float,
+    goal: Array,
+    pose: Array,
+    collided: Array,
+    clearance: Array,
+    odometry: Array,
+    velocity: Array,
+    ref_v: Array,
+    ref_theta: Array,
+) -> int:
+    """One period's metrics, stall detection and endings for every episode still running: the
+    true state at its end (`pose`, `collided`, `clearance`, at time t after `step` periods),
+    what was sensed (`odometry`, `velocity`) and aimed for (`ref_*`) in it.  `limits` holds
+    goal tolerance, bounds (x_lo, y_lo, x_hi, y_hi), stall progress, radius and window.
+    Returns how many episodes still run."""
+    acc, headway, ends = state[:STALL], state[STALL:ENDS], state[ENDS:]
+    tolerance, x_lo, y_lo, x_hi, y_hi = limits[0], limits[1], limits[2], limits[3], limits[4]
+    progress, radius, window = limits[5], limits[6], limits[7]
+    running = 0
+    for b in range(state.shape[1]):
+        if ends[REASON, b] != 0.0:
+            continue
+        ends[ERROR_X, b] = odometry[b, 0] - acc[metrics.X, b]
+        ends[ERROR_Y, b] = odometry[b, 1] - acc[metrics.Y, b]
+        metrics.accumulate(acc, b, pose, collided, clearance, odometry, velocity, ref_v, ref_theta)
+        x, y = pose[b, 0], pose[b, 1]
+        d_goal = math.hypot(x - goal[0], y - goal[1])
+        stuck = stall.stalled(headway, b, t, x, y, d_goal, progress, radius, window)
+        if d_goal <= tolerance:
+            ends[REASON, b] = GOAL
+        elif collided[b]:
+            ends[REASON, b] = COLLISION
+        elif x < x_lo or y < y_lo or x > x_hi or y > y_hi:
+            ends[REASON, b] = OUTSIDE
+        elif stuck:
+            ends[REASON, b] = STALLED
+        else:
+            running += 1
+            continue
+        ends[END_STEP, b] = step
+    return running
+
+
+class _Recorder:
+    """The per-step trajectory, written into (T, B, ...) arrays allocated at the first step."""
+
+    def __init__(self, steps: int) -> None:
+        self.steps = steps
+        self.arrays: dict[str, Array] = {}
+
+    def add(self, k: int, obs: Observation, ref: Reference, command: Array, truth: Truth) -> None:
+        """Store step k: the state it started from and what was decided in it."""
+        arrays = self.arrays
+        if not arrays:
+            arrays.update(
+                t=obs.t,
+                pose=truth.pose,
+                odom=obs.pose,
+                velocity=obs.velocity,
+                v_ref=ref.v,
+                theta_ref=ref.theta,
+                command=command,
+                ir=obs.ir,
+                goal=obs.goal,
+                clearance=truth.clearance,
+            )
+            for key, value in arrays.items():
+                arrays[key] = np.empty((self.steps, *np.shape(value)))
+        arrays["t"][k] = obs.t
+        arrays["pose"][k] = truth.pose
+        arrays["odom"][k] = obs.pose
+        arrays["velocity"][k] = obs.velocity
+        arrays["v_ref"][k] = ref.v
+        arrays["theta_ref"][k] = ref.theta
+        arrays["command"][k] = command
+        arrays["ir"][k] = obs.ir
+        arrays["goal"][k] = obs.goal
+        arrays["clearance"][k] = truth.clearance
+        for key, value in ref.extras.items():
+            column = arrays.get(f"ref_{key}")
+            if column is None:  # a diagnostic that appears late reads NaN before
+                column = arrays[f"ref_{key}"] = np.full((self.steps, *np.shape(value)), np.nan)
+            column[k] = value
+
+    def trajectory(self, steps: int) -> dict[str, Array]:
+        """The first `steps` steps of every array."""
+        return {key: value[:steps] for key, value in self.arrays.items()}
 
 
 def run_episode(
@@ -139,67 +224,50 @@ def run_episode(
             f"footprint radius {ctx.spec.radius[first]:.3f} m); they end at once as collisions",
             stacklevel=2,
         )
-    metrics = MetricsAccumulator(truth, world.goal_at(0.0))
-    endings = _Endings(batch)
-    stall = StallDetector(
-        truth.pose[:, :2],
-        np.linalg.norm(truth.pose[:, :2] - world.goal_at(0.0), axis=1),
-        s.stall_progress,
-        s.stall_radius,
-        s.stall_time,
+    goal, position = world.goal_at(0.0), truth.pose[:, :2]
+    state = np.zeros((ROWS, batch))
+    state[:STALL] = metrics.start(truth, goal)
+    state[STALL:ENDS] = stall.start(position, np.linalg.norm(position - goal, axis=1))
+    limits = np.array(
+        [tolerance, *world.bounds[:4], s.stall_progress, s.stall_radius, s.stall_time], float
     )
-    lo, hi = world.bounds[:2], world.bounds[2:]
-    record: dict[str, list[Array]] = {}
     limit = scenario.time_limit if s.max_time is None else min(scenario.time_limit, s.max_time)
     steps = max(1, int(round(limit / s.dt)))
+    recorder = _Recorder(steps) if s.record else None
+    dt, goal_at = s.dt, world.goal_at
     for k in range(steps):
         obs = robot.sense()
         ref = planner.plan(obs)
         cmd = controller.control(ref, obs)
-        if s.record:
-            _append(record, obs, ref, cmd.values, truth)
-        before = truth  # the true state this step started from
+        if recorder is not None:
+            recorder.add(k, obs, ref, cmd.values, truth)
         robot.act(cmd)
         truth = robot.truth()
-        metrics.update(obs, ref, truth)
-        t = (k + 1) * s.dt
-        position = truth.pose[:, :2]
-        to_goal = position - world.goal_at(t)
-        d_goal = np.hypot(to_goal[:, 0], to_goal[:, 1])
-        goal, collision = d_goal <= tolerance, truth.collided
-        outside = ((position < lo) | (position > hi)).any(axis=1)
-        stalled = stall.update(t, position, d_goal)
-        ended = (goal | collision | outside | stalled) & endings.running
-        if ended.any():
-            hits = list(zip(REASONS, (goal, collision, outside, stalled), strict=False))
-            endings.end(ended, k + 1, hits, obs.pose[:, :2] - before.pose[:, :2])
-            metrics.freeze(ended)
-            if not endings.running.any():
-                break
-    running = endings.running.copy()
-    endings.end(running, k + 1, [("timeout", running)], obs.pose[:, :2] - before.pose[:, :2])
-    metrics.freeze(running)
-    result = metrics.finish(endings.reason.astype(str), endings.end_step, s.dt, endings.odom_error)
-    trajectory = {key: np.asarray(v) for key, v in record.items()}
+        t = (k + 1) * dt
+        running = _bookkeeping(
+            state,
+            limits,
+            k + 1,
+            t,
+            goal_at(t),
+            truth.pose,
+            truth.collided,
+            truth.clearance,
+            obs.pose,
+            obs.velocity,
+            ref.v,
+            ref.theta,
+        )
+        if not running:
+            break
+    ends = state[ENDS:]
+    timeout = ends[REASON] == 0
+    ends[REASON, timeout], ends[END_STEP, timeout] = TIMEOUT, k + 1
+    reason = np.array(REASONS, dtype=object)[ends[REASON].astype(int) - 1].astype(str)
+    end_step = ends[END_STEP].astype(int)
+    odometry_error = np.hypot(ends[ERROR_X], ends[ERROR_Y])
+    result = metrics.finish(state[:STALL], reason, end_step, s.dt, odometry_error)
+    trajectory = {} if recorder is None else recorder.trajectory(k + 1)
     return EpisodeResult(
-        scenario, result, endings.end_step, ctx.spec.radius, trajectory, robot.episode_log()
+        scenario, result, end_step, ctx.spec.radius, trajectory, robot.episode_log()
     )
-
-
-def _append(record: dict[str, list[Array]], obs: Any, ref: Any, command: Array, truth: Any) -> None:
-    """Store one step: the state the step started from and what was decided in it."""
-    rows = {
-        "t": obs.t,
-        "pose": truth.pose,
-        "odom": obs.pose,
-        "velocity": obs.velocity,
-        "v_ref": ref.v,
-        "theta_ref": ref.theta,
-        "command": command,
-        "ir": obs.ir,
-        "goal": obs.goal,
-        "clearance": truth.clearance,
-        **{f"ref_{key}": value for key, value in ref.extras.items()},
-    }
-    for key, value in rows.items():
-        record.setdefault(key, []).append(np.array(value, dtype=float))

@@ -1,77 +1,91 @@
-"""Per-episode metrics, accumulated online so long batched rollouts need no stored trajectory."""
+"""Per-episode metrics, accumulated online so long batched rollouts need no stored trajectory.
+
+A batch's accumulator is one (ROWS, B) array: the sums, the running minimum and the contact
+count of each episode, and what the next period's update needs (the true pose at the end of the
+last period, whether it ended in contact).  The loop's bookkeeping kernel (fapf_core.episode)
+adds each period of the episodes still running with `accumulate`, so an ended episode keeps the
+values it ended with; `finish` turns the accumulator into the metric columns.
+"""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .interfaces import Observation, Reference, Truth
-from .mathutil import wrap
+from .interfaces import Truth
+from .jit import kernel, wrap
 
 Array = np.ndarray
-#: rows of the accumulator: sums of the first four, running minimum, collision count
+#: rows of the accumulator: sums of the first four, running minimum, contact count; whether the
+#: footprint ended the last period in contact, the true pose (x, y, theta) at its end; the
+#: straight-line distance from the start to the goal
 DISTANCE, TURNING, SQ_THETA, SQ_V, MIN_CLEARANCE, COLLISIONS = range(6)
+IN_CONTACT, X, Y, THETA, STRAIGHT = range(6, 11)
+ROWS = 11
 
 
-class MetricsAccumulator:
-    """Sums, minima and counts per episode.
+def start(truth: Truth, goal: Array) -> Array:
+    """The accumulator (ROWS, B) of a batch that starts in state `truth`, heading for `goal`."""
+    acc = np.zeros((ROWS, len(truth.pose)))
+    acc[STRAIGHT] = np.maximum(np.linalg.norm(goal - truth.pose[:, :2], axis=1), 1e-9)
+    acc[MIN_CLEARANCE] = truth.clearance
+    acc[COLLISIONS] = truth.collided  # a start in contact is a contact too
+    acc[IN_CONTACT] = truth.collided
+    acc[X : THETA + 1] = truth.pose.T
+    return acc
 
-    The whole batch is updated every step, and an episode's values are frozen when it ends:
-    ended episodes keep stepping with the batch, and one copy at the end costs less than
-    masking every update.
-    """
 
-    def __init__(self, truth: Truth, goal: Array) -> None:
-        b = len(truth.pose)
-        self.start = truth.pose[:, :2].copy()
-        self.straight = np.maximum(np.linalg.norm(goal - self.start, axis=1), 1e-9)
-        self.last = truth.pose.copy()
-        self.values = np.zeros((6, b))
-        self.values[MIN_CLEARANCE] = truth.clearance
-        self.values[COLLISIONS] = truth.collided  # a start in contact is a contact too
-        self.in_collision = truth.collided.copy()
-        self.frozen = self.values.copy()
-        self.step = np.empty((4, b))  # this period's distance, turn and squared errors
+@kernel
+def accumulate(
+    acc: Array,
+    b: int,
+    pose: Array,
+    collided: Array,
+    clearance: Array,
+    odometry: Array,
+    velocity: Array,
+    ref_v: Array,
+    ref_theta: Array,
+) -> None:
+    """Add episode b's last period: its true state at the end (`pose`, `collided`, `clearance`)
+    and what its planner and controller saw and aimed for (`odometry`, `velocity`, `ref_*`)."""
+    x, y, theta = pose[b, 0], pose[b, 1], pose[b, 2]
+    acc[DISTANCE, b] += math.hypot(x - acc[X, b], y - acc[Y, b])
+    acc[TURNING, b] += abs(wrap(theta - acc[THETA, b]))
+    azimuth = wrap(ref_theta[b] - odometry[b, 2])
+    acc[SQ_THETA, b] += azimuth * azimuth
+    speed = ref_v[b] - velocity[b, 0]
+    acc[SQ_V, b] += speed * speed
+    lowest, c = acc[MIN_CLEARANCE, b], clearance[b]
+    if not (lowest <= c or math.isnan(lowest)):  # np.minimum: NaN wins
+        acc[MIN_CLEARANCE, b] = c
+    contact = bool(collided[b])
+    if contact and acc[IN_CONTACT, b] == 0.0:
+        acc[COLLISIONS, b] += 1.0
+    acc[IN_CONTACT, b] = 1.0 if contact else 0.0
+    acc[X, b], acc[Y, b], acc[THETA, b] = x, y, theta
 
-    def update(self, obs: Observation, ref: Reference, truth: Truth) -> None:
-        """Add one control period of every episode."""
-        pose, step = truth.pose, self.step
-        np.hypot(pose[:, 0] - self.last[:, 0], pose[:, 1] - self.last[:, 1], out=step[DISTANCE])
-        np.subtract(pose[:, 2], self.last[:, 2], out=step[TURNING])
-        np.subtract(ref.theta, obs.pose[:, 2], out=step[SQ_THETA])
-        step[TURNING:SQ_V] = wrap(step[TURNING:SQ_V])  # both angle differences at once
-        np.subtract(ref.v, obs.velocity[:, 0], out=step[SQ_V])
-        np.abs(step[TURNING], out=step[TURNING])
-        np.square(step[SQ_THETA:], out=step[SQ_THETA:])
-        values = self.values
-        values[:4] += step
-        np.minimum(values[MIN_CLEARANCE], truth.clearance, out=values[MIN_CLEARANCE])
-        values[COLLISIONS] += truth.collided & ~self.in_collision
-        self.in_collision = truth.collided
-        self.last = pose.copy()
 
-    def freeze(self, ended: Array) -> None:
-        """Keep the values of the episodes that ended (B,) bool in this period."""
-        self.frozen[:, ended] = self.values[:, ended]
-
-    def finish(
-        self, reason: Array, steps: Array, dt: float, odometry_error: Array
-    ) -> dict[str, Array]:
-        """The metric columns, each (B,), from the frozen values and `steps` periods each."""
-        distance, turning, sq_theta, sq_v, min_clearance, collisions = self.frozen
-        n = np.maximum(steps, 1)
-        return {
-            "success": reason == "goal",
-            "reason": reason,
-            "time": steps * dt,
-            "distance": distance,
-            "path_ratio": distance / self.straight,
-            "min_clearance": min_clearance,
-            "collisions": collisions.astype(int),
-            "mse_velocity": sq_v / n,
-            "mse_azimuth": sq_theta / n,
-            "mse": (sq_v + sq_theta) / n,
-            "turn_per_metre": np.where(  # undefined for a robot that never moved
-                distance > 1e-6, turning / np.maximum(distance, 1e-6), np.nan
-            ),
-            "odometry_error": odometry_error,
-        }
+def finish(
+    acc: Array, reason: Array, steps: Array, dt: float, odometry_error: Array
+) -> dict[str, Array]:
+    """The metric columns, each (B,), of episodes that ran `steps` periods each."""
+    distance, turning, sq_theta, sq_v, min_clearance, collisions = acc[:IN_CONTACT]
+    n = np.maximum(steps, 1)
+    return {
+        "success": reason == "goal",
+        "reason": reason,
+        "time": steps * dt,
+        "distance": distance,
+        "path_ratio": distance / acc[STRAIGHT],
+        "min_clearance": min_clearance,
+        "collisions": collisions.astype(int),
+        "mse_velocity": sq_v / n,
+        "mse_azimuth": sq_theta / n,
+        "mse": (sq_v + sq_theta) / n,
+        "turn_per_metre": np.where(  # undefined for a robot that never moved
+            distance > 1e-6, turning / np.maximum(distance, 1e-6), np.nan
+        ),
+        "odometry_error": odometry_error,
+    }
