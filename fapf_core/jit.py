@@ -32,3 +32,15 @@ def kernel(fn: F) -> F:
 def wrap(angle: float) -> float:
     """An angle wrapped to (-pi, pi], as mathutil.wrap (numpy's float remainder)."""
     return math.pi - (math.pi - angle) % TWO_PI
+
+
+@kernel
+def minimum(a: float, b: float) -> float:
+    """The smaller of two numbers, NaN if either is, as np.minimum."""
+    return a if a < b or math.isnan(a) else b
+
+
+@kernel
+def maximum(a: float, b: float) -> float:
+    """The larger of two numbers, NaN if either is, as np.maximum."""
+    return a if a > b or math.isnan(a) else b

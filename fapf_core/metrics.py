@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from .interfaces import Truth
-from .jit import kernel, wrap
+from .jit import kernel, minimum, wrap
 
 Array = np.ndarray
 #: rows of the accumulator: sums of the first four, running minimum, contact count; whether the
@@ -57,9 +57,7 @@ def accumulate(
     acc[SQ_THETA, b] += azimuth * azimuth
     speed = ref_v[b] - velocity[b, 0]
     acc[SQ_V, b] += speed * speed
-    lowest, c = acc[MIN_CLEARANCE, b], clearance[b]
-    if not (lowest <= c or math.isnan(lowest)):  # np.minimum: NaN wins
-        acc[MIN_CLEARANCE, b] = c
+    acc[MIN_CLEARANCE, b] = minimum(acc[MIN_CLEARANCE, b], clearance[b])
     contact = bool(collided[b])
     if contact and acc[IN_CONTACT, b] == 0.0:
         acc[COLLISIONS, b] += 1.0

@@ -23,6 +23,7 @@ import numpy as np
 
 from fapf_core.errors import ConfigError
 from fapf_core.interfaces import Array, Optimizer, OptimizeResult
+from fapf_core.jit import kernel
 from fapf_core.params import Params, param
 
 
@@ -76,8 +77,6 @@ class PopulationOptimizer(Optimizer):
         self._stop: str | None = None
         self._pending: Array | None = None
         self._ones = np.ones(self.n)
-        self._better = np.zeros(self.n, dtype=bool)
-        self._better_rows = self._better[:, None]  # (N, 1) view: selects whole rows
         self._setup()
 
     def _setup(self) -> None:  # noqa: B027 - optional: most settings need no derived state
@@ -110,16 +109,10 @@ class PopulationOptimizer(Optimizer):
             if x.shape != pending.shape:
                 raise ValueError(f"{self.name}: x must have shape {pending.shape}, got {x.shape}")
         self._pending = None
-        mem_x, mem_f = self.mem_x, self.mem_f
-        if mem_x is None or mem_f is None:
-            self.mem_x = mem_x = np.array(x, dtype=float)
-            self.mem_f = mem_f = np.where(np.isnan(f), np.inf, f)
-        else:
-            np.less(f, mem_f, out=self._better)  # NaN is never better
-            np.copyto(mem_x, x, where=self._better_rows)
-            np.copyto(mem_f, f, where=self._better)
-        self.best_i = i = int(mem_f.argmin())
-        best = float(mem_f[i])
+        if self.mem_x is None or self.mem_f is None:
+            self.mem_x, self.mem_f = np.array(x, dtype=float), np.full(self.n, np.inf)
+        self.best_i = i = _remember(x, f, self.mem_x, self.mem_f)
+        best = float(self.mem_f[i])
         self._stale = 0 if best < self.best_f - self.params.ftol else self._stale + 1
         self.best_f = best
         self.history.append((best, float(f.dot(self._ones)) / self.n))  # dot: 2x faster than sum
@@ -147,6 +140,21 @@ class PopulationOptimizer(Optimizer):
             reason=self._stop or "running",
             history=list(self.history),
         )
+
+
+@kernel
+def _remember(x: Array, f: Array, mem_x: Array, mem_f: Array) -> int:
+    """Replace each member's memory (`mem_x` (N, D), `mem_f` (N,)) by its new point x (N, D)
+    where its fitness f (N,) is lower (NaN never is); return the index of the best member, the
+    first of the lowest (as argmin)."""
+    best = 0
+    for i in range(len(f)):
+        if f[i] < mem_f[i]:
+            mem_f[i] = f[i]
+            mem_x[i] = x[i]
+        if mem_f[i] < mem_f[best]:
+            best = i
+    return best
 
 
 def minimize(optimizer: Optimizer, fun: Callable[[Array], Array]) -> OptimizeResult:

@@ -26,6 +26,7 @@ from typing import Literal
 import numpy as np
 
 from fapf_core.interfaces import Array
+from fapf_core.jit import kernel
 from fapf_core.params import param
 
 from ._base import BudgetParams, PopulationOptimizer
@@ -59,28 +60,70 @@ class DE(PopulationOptimizer):
             raise self.refuse(
                 "f_min", f"f_min = {self.params.f_min} exceeds f_max = {self.params.f_max}"
             )
-        self._rows = np.arange(self.n)
+        self._box = np.stack((self.lower, self.upper))
 
     def _latin_hypercube(self) -> Array:
         strata = self.rng.permuted(np.tile(np.arange(self.n), (self.dim, 1)), axis=1).T
         return self.lower + self.span * (strata + self.rng.random((self.n, self.dim))) / self.n
 
-    def _donors(self) -> Array:
-        """(N, 3) indices r0, r1, r2: distinct within a row and never the row's own index."""
-        keys = self.rng.random((self.n, self.n))
-        keys[self._rows, self._rows] = 2.0  # sorts last: never picked
-        return np.argsort(keys, axis=1)[:, :3]
-
     def _propose(self) -> Array:
         if self.mem_x is None:
             return self._latin_hypercube()
-        pop, p = self.mem_x, self.params
-        r = self._donors()
-        base = pop[self.best_i] if p.strategy == "best1bin" else pop[r[:, 0]]
-        weight = self.rng.uniform(p.f_min, p.f_max)
-        mutant = base + weight * (pop[r[:, 1]] - pop[r[:, 2]])
-        cross = self.rng.random((self.n, self.dim)) < p.crossover
-        cross[self._rows, self.rng.integers(self.dim, size=self.n)] = True
-        trial = np.where(cross, mutant, pop)
-        trial = np.where(trial < self.lower, (self.lower + pop) / 2, trial)
-        return np.where(trial > self.upper, (self.upper + pop) / 2, trial)
+        p, rng = self.params, self.rng
+        keys = rng.random((self.n, self.n))  # donors: the 3 lowest keys of a row but its own
+        weight = rng.uniform(p.f_min, p.f_max)
+        crossing = rng.random((self.n, self.dim))
+        forced = rng.integers(self.dim, size=self.n)
+        base = self.best_i if p.strategy == "best1bin" else -1
+        return _trials(self.mem_x, base, keys, weight, crossing, p.crossover, forced, self._box)
+
+
+@kernel
+def _donors(keys: Array, i: int) -> tuple[int, int, int]:
+    """Member i's donors r0, r1, r2: the indices of the three lowest keys (N,) but its own, in
+    increasing order of key (as argsort)."""
+    r0 = r1 = r2 = -1
+    k0 = k1 = k2 = np.inf
+    for m in range(len(keys)):
+        k = keys[m]
+        if m == i:
+            continue
+        if k < k0:
+            r0, r1, r2, k0, k1, k2 = m, r0, r1, k, k0, k1
+        elif k < k1:
+            r1, r2, k1, k2 = m, r1, k, k1
+        elif k < k2:
+            r2, k2 = m, k
+    return r0, r1, r2
+
+
+@kernel
+def _trials(
+    pop: Array,
+    base: int,
+    keys: Array,
+    weight: float,
+    crossing: Array,
+    crossover: float,
+    forced: Array,
+    box: Array,
+) -> Array:
+    """The trial vectors (N, D) of population `pop` (N, D): mutants of member `base` (-1: of
+    each member's donor r0) by `weight`, crossed where `crossing` (N, D) < `crossover` and at
+    the `forced` (N,) component, bounded by `box` (2, D: lower, upper)."""
+    n, dim = pop.shape
+    out = np.empty((n, dim))
+    for i in range(n):
+        r0, r1, r2 = _donors(keys[i], i)
+        b = base if base >= 0 else r0
+        for j in range(dim):
+            parent = pop[i, j]
+            trial = parent
+            if crossing[i, j] < crossover or j == forced[i]:
+                trial = pop[b, j] + weight * (pop[r1, j] - pop[r2, j])
+            if trial < box[0, j]:
+                trial = (box[0, j] + parent) / 2
+            if trial > box[1, j]:
+                trial = (box[1, j] + parent) / 2
+            out[i, j] = trial
+    return out

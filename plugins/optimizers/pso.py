@@ -29,10 +29,8 @@ Bound handling (`bounds`), so that every point asked is inside the box:
     (pyswarms' default).  More exploration on multimodal test functions, meaningless for most
     physical parameters; offered mainly to compare like with like.
 
-All randomness comes from `self.rng`, so a seed fixes the whole trajectory.  An iteration costs
-about a dozen numpy calls on (N, D) arrays, and nothing loops over particles in Python.  On a
-30 x 30 swarm a call costs more than its arithmetic, so the three terms of the velocity are
-stacked and scaled by (w, c1 r1, c2 r2) in one call.
+All randomness comes from `self.rng`, so a seed fixes the whole trajectory.  The random
+coefficients are drawn in blocks of updates; the update itself is one compiled call (`_move`).
 """
 
 from __future__ import annotations
@@ -42,6 +40,7 @@ from typing import Literal
 import numpy as np
 
 from fapf_core.interfaces import Array
+from fapf_core.jit import kernel, maximum, minimum
 from fapf_core.params import param
 
 from ._base import BudgetParams, PopulationOptimizer
@@ -108,24 +107,20 @@ class PSO(PopulationOptimizer):
                 f"neighbours per side, got {p.neighbours}; use topology='gbest' instead",
             )
         c1, c2 = (C_CONSTRICTION,) * 2 if p.mode == "constriction" else (p.c1, p.c2)
-        self._c = np.array([c1, c2]).reshape(2, 1, 1)
-        shape = (self.n, self.dim)
-        # Bounds as full (N, D) arrays: broadcasting a (D,) row costs as much as the op itself.
-        self._lo, self._hi = (np.tile(b, (self.n, 1)) for b in (self.lower, self.upper))
-        self._span = self._hi - self._lo
-        self._vmax = np.tile(p.vmax * self.span, (self.n, 1))
-        self._vmin = -self._vmax
+        self._weights = np.array([self.inertia(), c1, c2])  # w, c1, c2 of the next update
+        self._linear, self._gbest = p.mode == "linear", p.topology == "gbest"
+        self._periodic = p.bounds == "periodic"
+        vmax = p.vmax * self.span
+        self._box = np.stack((self.lower, self.upper, self.span, vmax))  # (4, D), see _move
         k = p.neighbours
         self._ring = (np.arange(self.n)[:, None] + np.arange(-k, k + 1)) % self.n
-        self._rows = np.arange(self.n)
-        self._terms = np.zeros((3, *shape))  # v, p_i - x, g_i - x: times (w, c1 r1, c2 r2)
-        self.v: Array = self._terms[0]  # (N, D) velocities
-        self.x: Array = np.empty(shape)  # (N, D) positions last asked
-        self._g = np.empty(shape)  # the global best, repeated per particle
-        # The coefficients come in blocks of updates, ~32k random numbers each, allocated at the
-        # first draw (so that `_block` may still be changed).
+        self.v: Array = np.zeros((self.n, self.dim))  # (N, D) velocities
+        self.x: Array = np.empty((self.n, self.dim))  # (N, D) positions last asked
+        # r1, r2 and the positions come in blocks of updates, ~32k random numbers each, drawn at
+        # the first update (so that `_block` may still be changed).
         self._block = max(1, 2**15 // (2 * self.n * self.dim))
-        self._coefficients = np.empty((0, 3, *shape))
+        self._random = np.empty((0, 2, self.n, self.dim), dtype=np.float32)
+        self._moved = np.empty((0, self.n, self.dim))
         self._used = 0
 
     def inertia(self, iteration: int | None = None) -> float:
@@ -141,56 +136,96 @@ class PSO(PopulationOptimizer):
         return p.w_start + (p.w_end - p.w_start) * min(frac, 1.0)
 
     def _draw(self) -> None:
-        """Refill the block: w, c1 r1 and c2 r2 for each of the next `_block` updates.
+        """Draw r1, r2 for each of the next `_block` updates, and room for their positions.
 
         r1, r2 are drawn as float32 (24-bit resolution, ample for random coefficients, and 40 %
-        cheaper to draw); the stream does not depend on the block size.
+        cheaper to draw); the stream does not depend on the block size.  Each update writes its
+        positions to a fresh row of `_moved`, so an array once asked is never written again.
         """
-        if len(self._coefficients) != self._block:
-            self._coefficients = np.empty((self._block, 3, self.n, self.dim))
-            self._coefficients[:, 0] = self.inertia()
-        block = self._coefficients
-        if self.params.mode == "linear":  # w changes with every update
-            t = self.iterations
-            block[:, 0] = np.reshape([self.inertia(t + i) for i in range(len(block))], (-1, 1, 1))
-        r = self.rng.random((len(block), 2, self.n, self.dim), dtype=np.float32)
-        np.multiply(r, self._c, out=block[:, 1:])
+        self._random = self.rng.random((self._block, 2, self.n, self.dim), dtype=np.float32)
+        self._moved = np.empty((self._block, self.n, self.dim))
         self._used = 0
 
-    def neighbourhood_best(self) -> Array:
-        """g: the best personal best seen by each particle, (N, D)."""
-        assert self.mem_x is not None and self.mem_f is not None
-        if self.params.topology == "gbest":
-            self._g[...] = self.mem_x[self.best_i]  # a full array: cheaper than broadcasting
-            return self._g
-        ring = self._ring  # take: 2.5x faster than indexing with an array
-        return self.mem_x.take(ring[self._rows, self.mem_f[ring].argmin(axis=1)], axis=0)
-
     def _propose(self) -> Array:
-        if self.mem_x is None:
+        if self.mem_x is None or self.mem_f is None:
             self.x = self.lower + self.span * self.rng.random((self.n, self.dim))
             return self.x
-        if self._used == len(self._coefficients):
+        if self._used == len(self._random):
             self._draw()
-        coefficients = self._coefficients[self._used]
-        self._used += 1
-        terms, v, x = self._terms, self.v, self.x
-        np.subtract(self.mem_x, x, out=terms[1])
-        np.subtract(self.neighbourhood_best(), x, out=terms[2])
-        terms *= coefficients  # w v, c1 r1 (p_i - x), c2 r2 (g_i - x)
-        v += terms[1]
-        v += terms[2]
-        np.minimum(v, self._vmax, out=v)
-        np.maximum(v, self._vmin, out=v)
-        moved = x + v
-        if self.params.bounds == "periodic":
-            moved -= self._lo
-            np.mod(moved, self._span, out=moved)
-            moved += self._lo
-            self.x = moved
-            return moved
-        x_new = np.minimum(moved, self._hi)
-        np.maximum(x_new, self._lo, out=x_new)
-        v[moved != x_new] = 0.0  # absorbing walls
-        self.x = x_new
-        return x_new
+        if self._linear:
+            self._weights[0] = self.inertia()
+        used = self._used
+        _move(
+            self.x,
+            self.v,
+            self.mem_x,
+            self.mem_f,
+            self.best_i if self._gbest else -1,
+            self._ring,
+            self._weights,
+            self._random,
+            self._box,
+            self._periodic,
+            self._moved,
+            used,
+        )
+        self.x = self._moved[used]
+        self._used = used + 1
+        return self.x
+
+
+@kernel
+def _ring_best(ring: Array, mem_f: Array, i: int) -> int:
+    """The best personal best among particle i's ring neighbours `ring[i]` (the first of the
+    lowest, as argmin)."""
+    best = ring[i, 0]
+    for m in range(1, ring.shape[1]):
+        if mem_f[ring[i, m]] < mem_f[best]:
+            best = ring[i, m]
+    return best
+
+
+@kernel
+def _move(
+    x: Array,
+    v: Array,
+    mem_x: Array,
+    mem_f: Array,
+    best_i: int,
+    ring: Array,
+    weights: Array,
+    random: Array,
+    box: Array,
+    periodic: bool,
+    moved: Array,
+    k: int,
+) -> None:
+    """One update of the swarm at positions x (N, D): the new positions go to `moved[k]`, the
+    velocities `v` change in place.
+
+    `weights` holds w, c1 and c2, `random[k]` (2, N, D) r1 and r2; `box` (4, D) the lower and
+    upper bounds, their span and the velocity clamp.  The neighbourhood best is member
+    `best_i`, or each particle's best ring neighbour (`ring`, (N, 2k+1)) when `best_i` is -1.
+    """
+    n, dim = x.shape
+    w, c1, c2 = weights[0], weights[1], weights[2]
+    lo, hi, span, vmax = box[0], box[1], box[2], box[3]
+    out = moved[k]
+    for i in range(n):
+        g = best_i if best_i >= 0 else _ring_best(ring, mem_f, i)
+        for j in range(dim):
+            here = x[i, j]
+            velocity = w * v[i, j]
+            velocity += np.float64(random[k, 0, i, j]) * c1 * (mem_x[i, j] - here)
+            velocity += np.float64(random[k, 1, i, j]) * c2 * (mem_x[g, j] - here)
+            v[i, j] = maximum(minimum(velocity, vmax[j]), -vmax[j])
+            out[i, j] = here + v[i, j]
+        if periodic:  # bounds in loops of their own: a branch in the loop above costs 2x
+            for j in range(dim):
+                out[i, j] = (out[i, j] - lo[j]) % span[j] + lo[j]
+        else:
+            for j in range(dim):
+                clipped = maximum(minimum(out[i, j], hi[j]), lo[j])
+                if out[i, j] != clipped:  # absorbing walls
+                    v[i, j] = 0.0
+                out[i, j] = clipped
