@@ -13,6 +13,7 @@ from .build import ROLES, load_params_file, make, parse_overrides
 from .episode import LoopSettings, run_episode
 from .errors import ConfigError, FapfError
 from .interfaces import Robot
+from .jit import announce_compiling
 from .params import describe
 from .registry import BASES, get_registry
 from .scenario import Scenario, builtin_scenarios, load_scenario
@@ -179,6 +180,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if getattr(args, "batch", 1) < 1 or getattr(args, "dt", 1.0) <= 0:
         parser.error("--batch must be >= 1 and --dt > 0")
+    if sys.stderr.isatty():  # a person waits: say so when kernels compile (not in pipes)
+        announce_compiling(sys.stderr)
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning
         try:

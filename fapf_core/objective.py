@@ -48,6 +48,7 @@ from .errors import ConfigError, did_you_mean
 from .params import ParamSpec
 from .scenario import Scenario
 from .study.executor import Executor
+from .study.worker import prime
 
 Array = np.ndarray
 #: default weight of each term; `parse_weights` starts from these
@@ -192,6 +193,7 @@ class Objective:
         self.fastest = np.full((len(self.scenarios), self.runs_per_point), np.inf)
         # per scenario, its longest episode in the last batch: the rollouts' expected lengths
         self.longest = np.array([sc.time_limit for sc in self.scenarios], dtype=float)
+        self.primed = False  # whether this process ran the kernels before the executor's workers
 
     @property
     def runs_per_point(self) -> int:
@@ -245,6 +247,10 @@ class Objective:
         rollouts run on the executor when there is one (the same numbers either way)."""
         pool = self.executor
         tasks = self.rollouts(points, 1 if pool is None else pool.workers)
+        if pool is not None and not self.primed:  # kernels loaded once, before workers start
+            self.primed = True
+            first = tasks[0]
+            prime(first.scenario, self.plugins, {r: rows[0] for r, rows in first.params.items()})
         done = dict(map(run_rollout, tasks) if pool is None else pool.run(run_rollout, tasks))
         per = len(tasks) // len(self.scenarios)
         ordered = [done[i] for i in range(len(tasks))]

@@ -21,7 +21,7 @@ from .executor import Executor, open_executor
 from .expand import Study
 from .store import StudyStore
 from .trial import Trial, group_trials
-from .worker import BatchResult, BatchTask, run_batch
+from .worker import BatchResult, BatchTask, run_batch, warm_up
 
 
 def fapf_version() -> str:
@@ -119,6 +119,7 @@ def run_study(
     if not pending:
         return summary
     tasks = tasks_for(study, pending)
+    warm_up(tasks)  # kernels loaded (or compiled) once, before a pool forks its workers
     tqdm.monitor_interval = 0  # no monitor thread: the pool forks its workers
     bar = tqdm(total=len(pending), unit="trial", disable=not progress, desc=study.name)
     if isinstance(executor, Executor):

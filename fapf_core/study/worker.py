@@ -8,13 +8,15 @@ main thread: in-process and process-pool executors; Dask runs tasks on worker th
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import socket
 import threading
 import time
 import traceback
-from collections.abc import Iterable, Iterator
+import warnings
+from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
@@ -24,7 +26,9 @@ import pandas as pd
 
 from ..build import ROLES, rollout
 from ..episode import EpisodeResult, LoopSettings
-from .trial import Trial
+from ..registry import get_registry
+from ..scenario import Scenario
+from .trial import Trial, canonical
 
 
 class RolloutTimeout(Exception):
@@ -145,6 +149,38 @@ def run_batch(task: BatchTask) -> BatchResult:
             trial_id=trial.trial_id, wall_time=wall, batch_size=len(task.trials), worker=worker
         )
     return BatchResult(rows, _concat(t[0] for t in tables), _concat(t[1] for t in tables))
+
+
+def prime(
+    scenario: Scenario, plugins: Mapping[str, str], params: Mapping[str, Mapping[str, Any]]
+) -> None:
+    """Run one control period of one episode here, to load (or compile, when the disk cache is
+    cold) the kernels its plugins use: a process pool forked afterwards inherits them, and
+    workers spawned afterwards find them in the cache, instead of each compiling them.
+
+    Robots that need hardware are left out.  Errors are ignored: the episode's own run raises
+    them again, where they are reported."""
+    if get_registry().get("robot", plugins["robot"]).requires_hardware:
+        return
+    one = {role: [params[role]] for role in ROLES}
+    with warnings.catch_warnings(), contextlib.suppress(Exception):
+        warnings.simplefilter("ignore")  # the episode's own run warns
+        rollout(scenario, plugins, one, [0], LoopSettings(record=False, max_time=LoopSettings.dt))
+
+
+def warm_up(tasks: Iterable[BatchTask]) -> None:
+    """`prime` with the first trial of each kind of rollout among `tasks` (the same plugins and
+    non-numeric parameters, such as a robot's `model`, run the same kernels)."""
+    kinds: dict[str, Trial] = {}
+    for task in tasks:
+        trial = task.trials[0]
+        fixed = {
+            role: {k: v for k, v in values.items() if isinstance(v, str)}
+            for role, values in trial.params.items()
+        }
+        kinds.setdefault(canonical({"plugins": trial.plugins, "fixed": fixed}), trial)
+    for trial in kinds.values():
+        prime(trial.scenario, trial.plugins, trial.params)
 
 
 def _concat(parts: Iterable[pd.DataFrame | None]) -> pd.DataFrame | None:
