@@ -1,8 +1,9 @@
 """Robot-steps per second of the whole FAPF-FC loop (planner 'fapf', controller 'fuzzy').
 
-The world of bench_loop.py (five IR rays, 20 circular obstacles, dynamic model), one episode and
-a batch of 256, with the time spent inside the controller; FAPF-PID timed alongside for
-reference.  Prints a Markdown table.
+The world of bench_loop.py (five IR rays, 20 circular obstacles, dynamic model), one episode
+(target >= 30,000 steps/s) and a batch of 256 (target >= 1,000,000 robot-steps/s), with the time
+spent inside the controller; FAPF-PID timed alongside for reference, and ir-sim 2.12 on the
+world of bench_loop.py in the same run.  Prints a Markdown table.
 Run: .venv/bin/python bench/bench_fapf_fc.py
 """
 
@@ -11,7 +12,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from bench_loop import scenario
+from bench_loop import irsim_steps_per_second, scenario
 
 from fapf_core.build import make
 from fapf_core.episode import LoopSettings, run_episode
@@ -56,7 +57,14 @@ def main() -> None:
     for controller, label in (("fuzzy", "FAPF-FC"), ("pid", "FAPF-PID")):
         for batch in (1, 256):
             rate, ctrl = loop(controller, batch)
-            print(f"| {label} | {batch} | {rate:,.0f} | {ctrl * 1e6:,.0f} |")
+            print(f"| {label} | {batch} | {rate:,.0f} | {ctrl * 1e6:,.1f} |")
+    peer = irsim_steps_per_second()
+    print(
+        f"| ir-sim 2.12, one robot ('dash') | 1 | {peer:,.0f} | |"
+        if peer
+        else "| ir-sim | - | not installed | |"
+    )
+    print("\ntargets: FAPF-FC B = 1 >= 30,000 steps/s; B = 256 >= 1,000,000 robot-steps/s")
 
 
 if __name__ == "__main__":

@@ -146,7 +146,8 @@ def main() -> None:
 
     print(f"Python {platform.python_version()}, numpy {np.__version__}, {platform.machine()}, ")
     print(f"one numpy call on a 30x30 array: {calibration_us():.2f} µs\n")
-    print(f"(a) Optimiser overhead, 30 particles x 30 dims, {args.iterations} iterations per run\n")
+    print(f"(a) Optimiser overhead, 30 particles x 30 dims, {args.iterations} iterations per run")
+    print("(target for fapf PSO: <= 10 µs)\n")
     samples: dict[str, list[float]] = {name: [] for name in CONTENDERS}
     for seed in range(args.repeats):  # interleaved, so all see the same machine load
         for name, run in CONTENDERS.items():

@@ -93,6 +93,10 @@ class Tune(Model):
     cap: float | None = Field(
         None, ge=1.0, description="adaptive capping factor (fapf tune --cap); none: off"
     )
+    weights: dict[str, float] = Field(
+        default_factory=dict,
+        description="term -> objective weight (fapf tune --weights); other terms: the defaults",
+    )
 
 
 class Scheme(Model):

@@ -144,6 +144,7 @@ def _run_stage(
             iterations=max(1, stage.budget // int(size)),
             seed=stage.seed,
             cap=stage.cap,
+            weights=stage.weights or None,
             command=f"fapf study run {study.path} (tuning stage of {label})",
         )
     except ConfigError as exc:  # tune names its own options: point at the study file instead
