@@ -59,13 +59,15 @@ def fapf_steps_per_second(batch: int, repeats: int = 3) -> float:
     best = np.inf
     for _ in range(repeats):
         seeds = list(range(batch))
-        plugins = [
+        robot, planner, controller = (
             make(kind, name, [{}] * batch, seed=seeds)
             for kind, name in (("robot", "sim"), ("planner", "mapf"), ("controller", "pid"))
-        ]
+        )
         # a goal at 40 m and 100 s: every episode runs all STEPS periods (or is still stepped)
         start = time.perf_counter()
-        result = run_episode(sc, *plugins, LoopSettings(record=False, stall_time=1e9))
+        result = run_episode(
+            sc, robot, planner, controller, LoopSettings(record=False, stall_time=1e9)
+        )
         elapsed = time.perf_counter() - start
         steps = int(result.end_step.max())
         best = min(best, elapsed / (steps * batch))
@@ -119,9 +121,10 @@ def loop_cost_us(batch: int, record: bool, repeats: int = 3) -> float:
     """µs per period of run_episode around plugins that cost nothing (STEPS periods)."""
     best = np.inf
     for _ in range(repeats):
-        plugins = (_Idle([{}] * batch), _Still([{}] * batch), _Zero([{}] * batch))
+        robot, planner, controller = _Idle([{}] * batch), _Still([{}] * batch), _Zero([{}] * batch)
+        settings = LoopSettings(record=record, stall_time=1e9)
         start = time.perf_counter()
-        result = run_episode(scenario(), *plugins, LoopSettings(record=record, stall_time=1e9))
+        result = run_episode(scenario(), robot, planner, controller, settings)
         best = min(best, (time.perf_counter() - start) / int(result.end_step.max()))
     return best * 1e6
 

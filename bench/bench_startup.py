@@ -58,8 +58,9 @@ def case_first_step(schemes: list[str]) -> dict[str, Any]:
         planner, controller = SCHEMES[label]
         t = time.perf_counter()
         names = (("robot", "sim"), ("planner", planner), ("controller", controller))
-        plugins = [make(kind, name, [{}], seed=[0]) for kind, name in names]
-        run_episode(load_scenario("ushape"), *plugins, LoopSettings(record=False, max_time=STEP))
+        robot, planner_, controller_ = (make(kind, name, [{}], seed=[0]) for kind, name in names)
+        settings = LoopSettings(record=False, max_time=STEP)
+        run_episode(load_scenario("ushape"), robot, planner_, controller_, settings)
         steps[label] = time.perf_counter() - t
     return {
         "import": imported - start,
@@ -185,7 +186,7 @@ def _cold_table() -> None:
 
 
 def _workers_table(cold: bool) -> None:
-    cases = [
+    cases: list[tuple[str, list[str], str | None]] = [
         ("process pool (fork), parent primed", ["pool", "primed"], None),
         ("process pool (fork), parent not primed", ["pool", "unprimed"], None),
         ("Dask LocalCluster (spawn)", ["dask"], None),

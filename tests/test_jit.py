@@ -1,14 +1,27 @@
-"""Compiled kernels are cached on disk, in the user's cache folder where the installed package
-cannot be written, and the process that has to compile them says so, once."""
+"""fapf_core.jit: its scalar helpers agree with numpy; kernels are cached on disk, in the user's
+cache folder where the installed package cannot be written, and the process that has to compile
+them says so, once."""
 
+import math
 import os
 import shutil
 import subprocess
 import sys
 
+import numpy as np
 from fapf_testing import ROOT
 
-from fapf_core.jit import COMPILE_SECONDS
+from fapf_core.jit import COMPILE_SECONDS, maximum, minimum
+
+VALUES = [-math.inf, -2.5, -0.0, 0.0, 1e-300, 3.0, math.inf, math.nan]
+
+
+def test_minimum_and_maximum_are_numpys_including_nan_and_infinities():
+    for a in VALUES:
+        for b in VALUES:
+            np.testing.assert_equal(minimum(a, b), np.minimum(a, b), err_msg=f"{a}, {b}")
+            np.testing.assert_equal(maximum(a, b), np.maximum(a, b), err_msg=f"{a}, {b}")
+
 
 # A fresh process that compiles (or loads) one kernel of the package it imports.
 PROGRAM = """
