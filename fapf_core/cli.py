@@ -13,6 +13,7 @@ from .build import ROLES, load_params_file, make, parse_overrides
 from .episode import LoopSettings, run_episode
 from .errors import ConfigError, FapfError
 from .interfaces import Robot
+from .jit import announce_compiling
 from .limits import MAX_SEED, check_steps
 from .params import describe
 from .registry import BASES, get_registry
@@ -213,6 +214,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if sys.stderr.isatty():  # a person waits: say so when kernels compile (not in pipes)
+        announce_compiling(sys.stderr)
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning
         try:

@@ -24,7 +24,7 @@ from .executor import Executor, Lost, open_executor
 from .expand import Study
 from .store import Breadcrumb, StudyStore
 from .trial import Trial, group_trials
-from .worker import BatchResult, BatchTask, lost_result, split
+from .worker import BatchResult, BatchTask, lost_result, split, warm_up
 
 
 def fapf_version() -> str:
@@ -152,6 +152,7 @@ def run_study(
     if not pending:
         return summary
     tasks = tasks_for(study, pending)
+    warm_up(tasks)  # kernels loaded (or compiled) once, before a pool forks its workers
     tqdm.monitor_interval = 0  # no monitor thread: the pool forks its workers
     bar = tqdm(total=len(pending), unit="trial", disable=not progress, desc=study.name)
     if isinstance(executor, Executor):
