@@ -77,14 +77,29 @@ def describe(model: type[Params]) -> list[ParamSpec]:
     return specs
 
 
+def _table(model: type[Params], loc: Sequence[Any], values: Any) -> tuple[type[Params], Any]:
+    """The nested parameter table (a field typed by another Params model) that `loc` points
+    into, and its values: so errors in e.g. [sources.gen.crossing] name that table's keys."""
+    for part in loc:
+        field = model.model_fields.get(str(part))
+        inner = field.annotation if field is not None else None
+        if not (isinstance(inner, type) and issubclass(inner, Params)):
+            break
+        model = inner
+        values = values.get(str(part), {}) if isinstance(values, Mapping) else {}
+    return model, values
+
+
 def _explain(model: type[Params], err: dict[str, Any], values: Mapping[str, Any]) -> str:
-    name = ".".join(str(part) for part in err["loc"]) or "(root)"
+    loc = [str(part) for part in err["loc"]]
+    name = ".".join(loc) or "(root)"
+    model, values = _table(model, loc[:-1], values)
     if err["type"] == "extra_forbidden":
         return (
-            f"unknown parameter {name!r}{did_you_mean(name, model.model_fields)}; "
+            f"unknown parameter {name!r}{did_you_mean(loc[-1], model.model_fields)}; "
             f"known: {', '.join(model.model_fields)}"
         )
-    spec = {s.name: s for s in describe(model)}.get(str(err["loc"][0])) if err["loc"] else None
+    spec = {s.name: s for s in describe(model)}.get(loc[-1]) if loc else None
     range_error = err["type"] in {"greater_than_equal", "less_than_equal"}
     if spec is not None and (spec.lo, spec.hi) != (None, None) and range_error:
         unit = f" {spec.unit}" if spec.unit else ""
