@@ -13,7 +13,7 @@ from .build import ROLES, load_params_file, make, parse_overrides
 from .episode import LoopSettings, run_episode
 from .errors import ConfigError, FapfError
 from .interfaces import Robot
-from .params import describe
+from .params import Params, describe
 from .registry import BASES, get_registry
 from .scenario import Scenario, builtin_scenarios, load_scenario
 
@@ -24,29 +24,46 @@ def _fmt_bound(value: Any) -> str:
     return "-" if value is None else f"{value:g}"
 
 
+def _param_rows(model: type[Params], prefix: str = "") -> list[str]:
+    """One line per declared parameter; a nested table (a field typed by another Params model,
+    e.g. [sources.gen.crossing]) as a heading line, then its parameters as `table.name`."""
+    rows = []
+    for s in describe(model):
+        name = prefix + s.name
+        if isinstance(s.default, Params):
+            rows.append(f"    [{name}]  {s.description}")
+            rows.extend(_param_rows(type(s.default), f"{name}."))
+            continue
+        unit = f" {s.unit}" if s.unit else ""
+        tune = " tunable" if s.tunable else ""
+        rows.append(
+            f"    {name:<18} = {s.default!r:<10} [{_fmt_bound(s.lo)}, "
+            f"{_fmt_bound(s.hi)}]{unit}{tune}  {s.description}"
+        )
+    return rows
+
+
 def cmd_plugins(args: argparse.Namespace) -> int:
     """List every registered plugin with its origin, summary and parameters."""
     for info in sorted(get_registry().all(), key=lambda i: (i.kind, i.name)):
         if args.kind and info.kind != args.kind:
             continue
         print(f"{info.kind:<15} {info.name:<12} {info.distribution} {info.version}  {info.summary}")
-        if args.brief:
-            continue
-        for s in describe(info.cls.Params):
-            unit = f" {s.unit}" if s.unit else ""
-            tune = " tunable" if s.tunable else ""
-            print(
-                f"    {s.name:<18} = {s.default!r:<10} [{_fmt_bound(s.lo)}, "
-                f"{_fmt_bound(s.hi)}]{unit}{tune}  {s.description}"
-            )
+        if not args.brief:
+            print("\n".join(_param_rows(info.cls.Params)))
     return 0
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:
-    """List the built-in scenarios."""
+    """List the built-in scenarios, then the scenario sources with their settings."""
     for name in builtin_scenarios():
         sc = load_scenario(name)
         print(f"{name:<15} {sc.description}")
+    print("\nscenario sources: references `source:spec`, settings in a study's [sources.<name>]")
+    for name in get_registry().names("scenario_source"):
+        cls = get_registry().get("scenario_source", name)
+        print(f"{name:<15} {cls.summary}")
+        print("\n".join(_param_rows(cls.Params)))
     return 0
 
 
@@ -131,7 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--brief", action="store_true", help="one line per plugin")
     p.set_defaults(func=cmd_plugins)
 
-    p = sub.add_parser("scenarios", help="list the built-in scenarios")
+    p = sub.add_parser("scenarios", help="list the built-in scenarios and scenario sources")
     p.set_defaults(func=cmd_scenarios)
 
     p = sub.add_parser("run", help="run one episode and print its metrics")
