@@ -31,8 +31,8 @@ FAMILIES = {"crossing": crossing, "trap": trap, "corridor": corridor, "clutter":
 
 
 def _table(model: type[Params]) -> Any:
-    """A family's settings table, described by its model's docstring."""
-    return Field(default_factory=model, description=model.__doc__)
+    """A family's settings table (its defaults), described by its model's docstring."""
+    return Field(model(), description=model.__doc__)
 
 
 class GenParams(Params):
@@ -58,8 +58,8 @@ class GenParams(Params):
 class GenSource(ScenarioSource):
     name = "gen"
     summary = (
-        "generated worlds gen:<family>:<index or range> (gen:crossing:0-199); "
-        f"families: {', '.join(FAMILIES)}"
+        "generated worlds gen:<family>:<index or range> (gen:crossing:0-199); settings of a "
+        "family in [sources.gen.<family>], pairs (low, high) being ranges each world draws from"
     )
     Params = GenParams
 

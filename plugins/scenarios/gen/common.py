@@ -36,7 +36,9 @@ class FamilyParams(Params):
         if isinstance(value, tuple) and isinstance(extra, dict) and extra.get("lo") is not None:
             lo, hi = extra["lo"], extra["hi"]
             if not lo <= value[0] <= value[1] <= hi:
-                raise ValueError(f"expected [low, high] with {lo} <= low <= high <= {hi}")
+                raise ValueError(
+                    f"expected [low, high] with {lo} <= low <= high <= {hi}, got {value}"
+                )
         return value
 
 

@@ -30,7 +30,7 @@ class Params(FamilyParams):
     width: Span = span((1.5, 5.0), lo=0.2, hi=50, unit="m", description="opening, clear")
     depth: Span = span((1.5, 5.0), lo=0.2, hi=50, unit="m", description="pocket depth, clear")
     thickness: Span = span((0.1, 0.4), lo=0.01, hi=2, unit="m", description="wall thickness")
-    inside: float = param(0.5, lo=0, hi=1, description="fraction of starts inside the pocket")
+    inside: float = param(0.5, lo=0, hi=1, description="share of starts in the pocket, if room")
     approach: Span = span((1.5, 6.0), lo=0, hi=100, unit="m", description="outside start")
     bearing: Span = span(
         (-60.0, 60.0), lo=-180, hi=180, unit="deg", description="outside start vs trap axis"
