@@ -79,6 +79,20 @@ def test_worlds_are_the_same_in_a_fresh_process():
     assert out.stdout.split() == [digest(worlds(f"gen:{f}:7")[0][1]) for f in FAMILIES]
 
 
+PINNED = {  # world 0 of each family with the default settings
+    "crossing": "2356fdc436cb8f38",
+    "trap": "f7b0c5369cd5c7dd",
+    "corridor": "ab78c152a2164a3c",
+    "clutter": "895c3c211b367cf5",
+}
+
+
+def test_worlds_are_the_ones_pinned_here():
+    """The same worlds on every machine.  A family changed on purpose changes its worlds, and
+    with them the trial ids of every study that uses them: update the digests and say so."""
+    assert {family: digest(worlds(f"gen:{family}:0")[0][1]) for family in FAMILIES} == PINNED
+
+
 @pytest.mark.parametrize("family", list(FAMILIES))
 def test_every_world_is_valid_with_room_at_start_and_goal(family):
     found = worlds(f"gen:{family}:0-199")
@@ -151,18 +165,20 @@ def test_crossing_obstacles_meet_a_robot_driving_the_line_on_time():
             assert gap.min() < 0.05, (label, gap.min())
 
 
-def test_traps_of_each_shape_start_inside_or_in_front_with_the_goal_behind():
+def test_traps_of_each_shape_stand_in_the_way_from_a_start_inside_or_in_front():
     found = worlds("gen:trap:0-59")
     kinds = {sc.description[0] for _, sc in found}
-    inside = [sc for _, sc in found if "start inside" in sc.description]
-    assert kinds == {"U", "V", "L"} and 10 < len(inside) < 50
-    for sc in inside:  # the straight way to the goal runs into the trap
-        start, goal = np.array([sc.start.pose[:2]]), np.array(sc.goal.position)
-        bearing = np.arctan2(*(goal - start[0])[::-1])
-        ranges, _ = World.from_scenario(sc).scan(
-            start, np.array([[np.cos(bearing)]]), np.array([[np.sin(bearing)]]), 0.0
-        )
-        assert ranges[0, 0] < np.linalg.norm(goal - start[0])
+    inside = ["start inside" in sc.description for _, sc in found]
+    assert kinds == {"U", "V", "L"} and 10 < sum(inside) < 50
+    for (label, sc), pocket in zip(found, inside, strict=True):
+        start, goal = np.array(sc.start.pose[:2]), np.array(sc.goal.position)
+        world = World.from_scenario(sc)
+        way = start + np.linspace(0, 1, 400)[:, None] * (goal - start)
+        assert world.clearance(way, 0.0).min() < FOOTPRINT, label  # no straight way through
+        bearing = np.arctan2(*(goal - start)[::-1])
+        ray = [[np.cos(bearing)]], [[np.sin(bearing)]]
+        hit = world.scan(start[None], *map(np.array, ray), 0.0)[0][0, 0]
+        assert not pocket or hit < np.linalg.norm(goal - start), label  # walled in
     for _, sc in found[:15]:
         assert passable(sc, 0.1)
 
@@ -170,8 +186,8 @@ def test_traps_of_each_shape_start_inside_or_in_front_with_the_goal_behind():
 def test_corridors_turn_have_doorways_and_let_the_robot_through():
     narrow = {"door": [0.75, 0.8], "doors": [1, 2]}  # the test's lattice resolves 0.75 m
     found = worlds("gen:corridor:0-5", {"corridor": narrow})
-    assert sum("doorways none" not in sc.description for _, sc in found) >= 3
-    assert sum("turns none" not in sc.description for _, sc in found) >= 3
+    assert sum("no doorway" not in sc.description for _, sc in found) >= 3
+    assert sum("straight" not in sc.description for _, sc in found) >= 3
     for label, sc in found:
         assert passable(sc, 0.05), label
 

@@ -52,6 +52,7 @@ def smooth(field: np.ndarray) -> np.ndarray:
     return np.where(count > 4, True, np.where(count < 2, False, field))
 
 
+@cache
 def disk(radius: float) -> np.ndarray:
     """Cell offsets whose square comes within `radius` (cells) of a cell's centre."""
     n = int(np.ceil(radius + 0.5))
@@ -82,10 +83,11 @@ def _cheapest(blocked: np.ndarray, radius: float, start: tuple, goal: tuple) -> 
     indices, indptr, index = _lattice(h, w, radius)
     cost = 1.0 + 1000.0 * blocked.ravel()
     graph = csr_matrix((cost[indices], indices, indptr), (h * w,) * 2)  # cost of entering
-    _, parent = dijkstra(graph, indices=index[start], return_predecessors=True)
-    path = [int(index[goal])]
-    while path[-1] != index[start]:
-        path.append(int(parent[path[-1]]))
+    first, last = int(index[start]), int(index[goal])
+    parent = dijkstra(graph, indices=first, return_predecessors=True)[1].tolist()
+    path = [last]
+    while path[-1] != first:
+        path.append(parent[path[-1]])
     return [divmod(cell, w) for cell in path]
 
 

@@ -70,14 +70,24 @@ def _door(
     along: np.ndarray,
     width: float,
 ) -> float:
-    """Cross walls at `at` leaving one gap (clear width returned) somewhere across."""
-    gap = min(uniform(rng, p.door), width)
+    """Cross walls at `at` leaving one gap, narrower than the corridor, somewhere across; the
+    gap's clear width."""
+    gap = uniform(rng, (p.door[0], min(p.door[1], width)))
     middle = (width - gap) / 2 * (2 * rng.random() - 1)
     normal, half, t = np.array([-along[1], along[0]]), (width + p.thickness) / 2, p.thickness
     for a, b in ((-half, middle - gap / 2), (middle + gap / 2, half)):
         if b - a > t / 2 + 1e-9:  # a stub that reaches out of the side wall
             out.wall(at + a * normal, at + b * normal, t)
     return gap
+
+
+def _extended(centre: np.ndarray) -> np.ndarray:
+    """The centre line with END more corridor behind the start and beyond the goal."""
+    out = centre.copy()
+    for end, inner in ((0, 1), (-1, -2)):
+        away = centre[end] - centre[inner]
+        out[end] += END * away / np.linalg.norm(away)
+    return out
 
 
 def _legs(rng: np.random.Generator, p: Params, spacing: float) -> tuple[np.ndarray, list]:
@@ -89,7 +99,7 @@ def _legs(rng: np.random.Generator, p: Params, spacing: float) -> tuple[np.ndarr
         steps = np.array([uniform(rng, p.leg) for _ in heading])
         legs = steps[:, None] * np.column_stack((np.cos(heading), np.sin(heading)))
         centre = np.vstack((np.zeros(2), np.cumsum(legs, axis=0)))
-        if _clear_of_itself(centre, spacing):
+        if _clear_of_itself(_extended(centre), spacing):
             return centre, turns
     raise ConfigError(
         "sources.gen.corridor", "turns", "no corridor that misses itself in 100 draws"
@@ -106,7 +116,7 @@ def _doors(
     need: float,
 ) -> list[float]:
     """Doorways on legs long enough for one between their turns, the start and the goal,
-    at least 1 m apart; their clear gaps."""
+    at least 1 m apart, in corridors wider than the narrowest door; their clear gaps."""
     along = np.diff(centre, axis=0)
     lengths = np.linalg.norm(along, axis=1)
     corners = (width / 2 + p.thickness) * np.tan(np.radians(np.abs([0, *turns, 0])) / 2)
@@ -115,7 +125,8 @@ def _doors(
         leg = int(rng.integers(len(lengths)))
         lo, hi = corners[leg] + need, lengths[leg] - corners[leg + 1] - need
         at = centre[leg] + uniform(rng, (lo, hi)) * along[leg] / lengths[leg]
-        if hi > lo and all(np.linalg.norm(at - a) > 1.0 for a, _ in placed):
+        apart = all(np.linalg.norm(at - a) > 1.0 for a, _ in placed)
+        if hi > lo and apart and p.door[0] < width:
             placed.append((at, _door(rng, p, out, at, along[leg] / lengths[leg], width)))
     return [gap for _, gap in placed]
 
@@ -124,16 +135,13 @@ def layout(rng: np.random.Generator, p: Params, footprint: float, margin: float)
     _check(p, footprint, margin)
     width, t = uniform(rng, p.width), p.thickness
     centre, turns = _legs(rng, p, width + 2 * t + 0.5)
-    first, last = (np.diff(centre[i : i + 2], axis=0)[0] for i in (0, len(centre) - 2))
-    ends = centre.copy()
-    ends[0] -= END * first / np.linalg.norm(first)
-    ends[-1] += END * last / np.linalg.norm(last)
+    ends = _extended(centre)
     side = (width + t) / 2 * _offsets(ends)
     route = float(np.linalg.norm(np.diff(centre, axis=0), axis=1).sum())
     out = Layout(centre[0], centre[-1], 0.0, route)
     out.polyline(np.vstack((ends + side, (ends - side)[::-1])), t, closed=True)
     gaps = _doors(rng, p, out, centre, turns, width, t + footprint + margin)
-    shape = ", ".join(f"{a:+.0f}" for a in turns) or "none"
-    doors = ", ".join(f"{g:.2f}" for g in gaps) or "none"
-    out.note = f"corridor {width:.2f} m wide, turns {shape} deg, doorways {doors} m"
+    shape = f"turns {', '.join(f'{a:+.0f}' for a in turns)} deg" if turns else "straight"
+    doors = f"doorways {', '.join(f'{g:.2f}' for g in gaps)} m" if gaps else "no doorway"
+    out.note = f"corridor {width:.2f} m wide, {shape}, {doors}"
     return out.turned(2 * np.pi * rng.random())

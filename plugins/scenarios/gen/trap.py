@@ -4,8 +4,9 @@ goal behind it, so that the straight way to the goal ends in the trap's pocket.
 In the trap's own frame the opening is at x = 0 and the pocket (`width` x `depth`, clear of the
 walls) extends along +x.  The start is inside the pocket (a fraction `inside` of the worlds,
 where the robot fits) or `approach` in front of the opening at `bearing` off the trap's axis;
-the goal is `behind` the back wall, anywhere across the trap's width; the whole world is turned
-by a random angle.
+the goal is `behind` the back wall, anywhere across the trap's width, such that the trap is in
+the robot's straight way (start and goal are drawn again until it is); the whole world is
+turned by a random angle.
 """
 
 from __future__ import annotations
@@ -75,19 +76,27 @@ def _start(
     raise ConfigError("sources.gen.trap", "approach", "no start outside clears the walls")
 
 
+def _blocked(out: Layout, start: np.ndarray, goal: np.ndarray, footprint: float) -> bool:
+    """Whether a robot of the footprint driving straight from start to goal meets a wall."""
+    way = start + np.linspace(0, 1, 100)[:, None] * (goal - start)  # samples < 0.2 m apart
+    return bool((out.wall_clearance(way) < footprint).any())
+
+
 def layout(rng: np.random.Generator, p: Params, footprint: float, margin: float) -> Layout:
     kind = p.kinds[int(rng.integers(len(p.kinds)))]
     w, d, t = uniform(rng, p.width), uniform(rng, p.depth), uniform(rng, p.thickness)
     need = footprint + margin
     out = Layout(np.zeros(2), np.zeros(2), 0.0, 0.0)
     out.polyline(_corners(kind, w, d, t), t)
-    start, inside = _start(rng, p, out, kind, w, d, need)
-    for _ in range(100):
+    for _ in range(100):  # until the goal clears the walls and the trap is in the way
+        start, inside = _start(rng, p, out, kind, w, d, need)
         goal = np.array([d + t + uniform(rng, p.behind), (w / 2 + t) * (2 * rng.random() - 1)])
-        if out.wall_clearance(goal)[0] >= need:
+        if out.wall_clearance(goal)[0] >= need and _blocked(out, start, goal, footprint):
             break
     else:
-        raise ConfigError("sources.gen.trap", "behind", "no goal behind the trap clears it")
+        raise ConfigError(
+            "sources.gen.trap", "behind", "no goal behind the trap, in the way, in 100 draws"
+        )
     out.start, out.goal = start, goal
     out.heading = float(np.arctan2(*(goal - start)[::-1]))
     out.route = float(np.linalg.norm(goal - start)) + 2 * d + w  # out of the pocket, around
