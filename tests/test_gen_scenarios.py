@@ -34,6 +34,13 @@ def digest(scenario) -> str:
     return hashlib.sha256(scenario.model_dump_json().encode()).hexdigest()[:16]
 
 
+def number(pattern: str, text: str) -> float:
+    """The number a description gives in `pattern`'s group."""
+    found = re.search(pattern, text)
+    assert found, (pattern, text)
+    return float(found[1])
+
+
 def passable(sc, step: float) -> bool:
     """Whether a robot of the footprint can drive from start to goal: a 4-connected walk, from
     the start, over a lattice of points `step` apart whose clearance is at least footprint +
@@ -47,8 +54,9 @@ def passable(sc, step: float) -> bool:
         seen |= new
         cells = list(new)
         points = start + step * np.array(cells).reshape(-1, 2)
-        ok = ((points > lo) & (points < hi)).all(axis=1)
-        ok[ok] = world.clearance(points[ok], 0.0) >= FOOTPRINT + step / 2 - 1e-9
+        ok = np.zeros(len(points), dtype=bool)
+        box = np.logical_and(points > lo, points < hi).all(axis=1)
+        ok[box] = world.clearance(points[box], 0.0) >= FOOTPRINT + step / 2 - 1e-9
         if (np.linalg.norm(points[ok] - sc.goal.position, axis=1) <= step).any():
             return True
         wave = [cell for cell, free in zip(cells, ok, strict=True) if free]
@@ -114,10 +122,8 @@ def test_every_world_is_valid_with_room_at_start_and_goal(family):
 def test_clutter_leaves_a_path_for_the_footprint_even_when_dense():
     dense = worlds("gen:clutter:0-15", {"clutter": {"fill": [0.3, 0.35]}})
     default = worlds("gen:clutter:0-3")
-    carved = [int(re.search(r"(\d+) cells carved", sc.description)[1]) for _, sc in dense]
-    filled = [
-        float(re.search(r"([\d.]+) of the field filled", sc.description)[1]) for _, sc in dense
-    ]
+    carved = [number(r"(\d+) cells carved", sc.description) for _, sc in dense]
+    filled = [number(r"([\d.]+) of the field filled", sc.description) for _, sc in dense]
     assert sum(c > 0 for c in carved) >= 4 and np.mean(filled) > 0.25  # carved, still dense
     for label, sc in dense + default:
         rows = sc.grid.rows
@@ -176,8 +182,8 @@ def test_traps_of_each_shape_stand_in_the_way_from_a_start_inside_or_in_front():
         way = start + np.linspace(0, 1, 400)[:, None] * (goal - start)
         assert world.clearance(way, 0.0).min() < FOOTPRINT, label  # no straight way through
         bearing = np.arctan2(*(goal - start)[::-1])
-        ray = [[np.cos(bearing)]], [[np.sin(bearing)]]
-        hit = world.scan(start[None], *map(np.array, ray), 0.0)[0][0, 0]
+        cos, sin = np.array([[np.cos(bearing)]]), np.array([[np.sin(bearing)]])
+        hit = world.scan(start[None], cos, sin, 0.0)[0][0, 0]
         assert not pocket or hit < np.linalg.norm(goal - start), label  # walled in
     for _, sc in found[:15]:
         assert passable(sc, 0.1)
