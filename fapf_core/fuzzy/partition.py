@@ -1,5 +1,5 @@
-"""Fast centroid for inputs whose labels partition the universe, with the min AND: a few numpy
-calls per evaluation, whatever the batch size, the grid or the number of rules.
+"""Fast centroid for inputs whose labels partition the universe, with the min AND: one compiled
+call per evaluation of a batch, a few table look-ups per item, whatever the grid or the rules.
 
 The labels of an input *partition* its universe when they are triangles or trapezoids in order,
 each label's falling edge the next one's rising edge, the first label 1 at lo and the last at hi
@@ -20,10 +20,11 @@ and the others their dominant one (S_0: the dominant labels only), and
 G_S(l) = sum_x w(x) min(l, max_{k in S} m_k(x)) is piecewise linear in l (fast.level_tables).
 Two inputs: three look-ups per item, at l_1, l_2 and min(l_1, l_2).
 
-Evaluation is two np.interp on tables packed side by side.  The first reads, over the input
-universe, each input's half-cell (a part of a key; the first input's also holds the item's
-parameter group) and level; the second reads the three Psi of that key at the levels.  Input
-positions are whole numbers in [2^52, 2^53), where float64 steps by exactly 1, and level
+Evaluation is linear interpolation (np.interp's arithmetic, bit for bit) in tables packed side
+by side, in a kernel (`partition_value`, one item; compiled callers call it per item).  It first
+reads, over the input universe, each input's half-cell (a part of a key; the first input's also
+holds the item's parameter group) and level, then the three Psi of that key at the levels.
+Input positions are whole numbers in [2^52, 2^53), where float64 steps by exactly 1, and level
 positions lie in [2^22, 2^23), where it steps by 2^-30: adding a table's start both rounds
 (inputs to 2^-34 of the universe or finer, levels to 2^-30) and shifts exactly, so interpolation
 sees the same differences wherever a table sits.  Everything that does not depend on the inputs
@@ -39,25 +40,21 @@ from __future__ import annotations
 
 import functools
 import itertools
+import math
 from collections import Counter
-from collections.abc import Callable, Sequence
-from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 
-from .defuzz import EMPTY, from_moments
+from ..jit import kernel
+from .defuzz import EMPTY
 from .fast import UNITS, level_tables
 from .rules import RuleBase
 from .variables import Variable
 
 Array = np.ndarray
-Interp = Callable[[Any, Array, Array, None, None], Array]
-try:  # np.interp's compiled kernels, without its Python wrapper (a third of a small call)
-    from numpy._core import multiarray as _kernels
-except ImportError:  # numpy 1.x
-    from numpy.core import multiarray as _kernels  # type: ignore[no-redef]
-interp: Interp = _kernels.interp
-interp_complex: Interp = _kernels.interp_complex  # type: ignore[assignment]
+Packed = tuple[Array, Array, Array, Array, Array]
+MISSING = -math.inf  # partition_value while the item's level tables are not built yet
 MAX_LABELS = 62  # output label sets are bit masks in int64
 ORIGIN = 2.0**52  # float64 steps by exactly 1 from here to 2^53
 INPUT_SPAN = 2.0**36  # positions per input table; a universe takes 2^34 to 2^35 of them
@@ -172,20 +169,22 @@ def _terms(sizes: tuple[int, ...], consequents: bytes) -> tuple[Array, ...]:
 
 class LevelTables:
     """The Psi tables of each (parameter group, Psi) and the G_S tables they are made of,
-    built when first needed and packed for one np.interp; `start` (subsets, keys) gives the
-    first position of the table each key reads for each input subset, -1 while unbuilt."""
+    built when first needed and packed side by side; `first` (subsets, keys) gives where
+    the table each key reads for each input subset begins in xp, -1 while unbuilt."""
 
     def __init__(self, out_mf: Array, w_a: Array, w_m: Array, terms: tuple[Array, ...]) -> None:
         self.mfs, self.w_a, self.w_m = out_mf, w_a, w_m
         self.which, self.mask_of, self.reversed, self.coef, self.masks = terms
         groups, n_psi, n_masks = len(out_mf), len(self.coef), len(self.masks)
         self.n_local = self.which.shape[1]
-        self.start = np.full((len(self.which), groups * self.n_local), -1.0)
+        self.first = np.full((len(self.which), groups * self.n_local), -1)
         self.table = np.full((groups, n_psi), -1)
         self.component = np.full((groups, n_masks), -1)
         self.comp_xp = np.zeros((0, out_mf.shape[2] + 2))
         self.comp_fp = np.zeros((0, out_mf.shape[2] + 2), dtype=complex)
         self.xp, self.fp = np.zeros(0), np.zeros(0, dtype=complex)
+        self.table_first = np.zeros(0, dtype=np.int64)  # per table: its first point in xp
+        self.longest = 0  # points of the longest table
         self.count = 0
 
     def build(self, keys: Array) -> None:
@@ -198,7 +197,7 @@ class LevelTables:
         new = self.table[group_of, psi_of] < 0
         if new.any():
             self._add(group_of[new], psi_of[new])
-        self.start[:, keys] = LEVEL_ORIGIN + self.table[owner, psi]
+        self.first[:, keys] = self.table_first[self.table[owner, psi]]
 
     def _add(self, group: Array, psi: Array) -> None:
         """Psi tables for (group, psi) pairs: each component read at the union of their
@@ -221,6 +220,9 @@ class LevelTables:
             at = np.where(flip[row, s], UNITS - level, level) + rows[row]
             xp = (self.comp_xp[comp[:, s]] + rows[:, None]).ravel()
             value += coef[row, s] * np.interp(at, xp, self.comp_fp[comp[:, s]].ravel())
+        first = len(self.xp) + np.searchsorted(row, np.arange(len(psi)))
+        self.table_first = np.concatenate((self.table_first, first))
+        self.longest = max(self.longest, int(np.bincount(row).max()))
         self.xp = np.concatenate((self.xp, LEVEL_ORIGIN + number[row] + level / UNITS))
         self.fp = np.concatenate((self.fp, value))
         self.table[group, psi] = number
@@ -256,9 +258,12 @@ def _groups(variables: Sequence[Variable]) -> tuple[Array, Array]:
     return first, group.reshape(-1)
 
 
-def _input_tables(edges: Sequence[Array], width: float, n_local: int) -> tuple[Array, ...]:
+def _input_tables(
+    edges: Sequence[Array], width: float, n_local: int
+) -> tuple[Array, Array, Array, int]:
     """The first stage, packed: per group the code tables of both inputs (the first one's codes
-    plus the group's first key), then their level tables; and each table's start (G, 4)."""
+    plus the group's first key), then their level tables; where each table begins in xp (G, 4)
+    and the points of the longest."""
     groups, cells = edges[0].shape[0], 3 * (edges[1].shape[1] + 1) - 2
     (pos0, code0, level0, keep0), (pos1, code1, level1, keep1) = (
         _input_points(e, width, stride) for e, stride in zip(edges, (cells, 1), strict=True)
@@ -268,12 +273,31 @@ def _input_tables(edges: Sequence[Array], width: float, n_local: int) -> tuple[A
     code0 = code0 + n_local * np.arange(groups)[:, None]
     keep = np.hstack((keep0, keep1, keep0, keep1))
     xp, fp = np.hstack(pos)[keep], np.hstack((code0, code1, level0, level1))[keep]
-    return xp, fp, starts
+    points = keep.reshape(groups * 4, -1).sum(axis=1)
+    first = np.concatenate(([0], np.cumsum(points)[:-1])).reshape(groups, 4)
+    return xp, fp, first, int(points.max())
 
 
 class PartitionCentroid:
     """Crisp outputs (B,) of a two-input Mamdani system (centroid, min AND) whose inputs
-    partition one universe; `partition_centroid` builds one where it applies."""
+    partition one universe; `partition_centroid` builds one where it applies.
+
+    `packed` is what an evaluation reads, for `partition_value` in compiled callers:
+
+    - consts (8,): the universe lo, hi; its span in positions and their slope (positions per
+      unit); the empty-set threshold on the area (-inf where some rule always fires) and the
+      default output below it; the points of the longest input table, of the longest Psi table;
+    - first (P, 4) int: per item (P = 1: one row for every item) where its four input tables
+      begin in cells: half-cell code of x0 (plus the group's first key), of x1, level of x0, of x1;
+    - cells (2, n): the input tables side by side: positions, values (codes or levels);
+    - level_first (3, K) int: per key (group * local keys + local key) where the Psi tables
+      read at l_0, l_1 and min(l_0, l_1) begin in levels; -1 while not built;
+    - levels (3, m): the Psi tables side by side: positions, area, first moment.
+
+    With many parameter groups the Psi tables are made when first needed: `partition_value`
+    then answers MISSING, the caller calls `build` with the items that got it and evaluates
+    again with the new `packed` (a build replaces its arrays).
+    """
 
     def __init__(
         self,
@@ -285,45 +309,150 @@ class PartitionCentroid:
     ) -> None:
         lo, hi = universe
         scale = _scale(lo, hi)
-        self._universe, self._scaled = np.array([lo, hi]), np.array([0.0, (hi - lo) * scale])
         if len(levels.mfs) * 4 >= 2**52 / INPUT_SPAN:
             raise ValueError("partition centroid: too many parameter sets")
         width = float(np.rint((hi - lo) * scale))
         at = [np.rint((e - lo) * scale) for e in edges]
-        self._cell_xp, self._cell_fp, starts = _input_tables(at, width, levels.n_local)
-        self._start = starts[group][:, [0, 1, 2, 3, 2]].T  # (5, P), see __call__
-        self._levels = levels
-        self._lazy = len(levels.mfs) * len(levels.coef) > EAGER_TABLES
-        # few tables: all of them now, and no check per evaluation
-        self._build(np.arange(0 if self._lazy else levels.start.shape[1]))
-        self._empty = empty
+        cell_xp, cell_fp, first, longest = _input_tables(at, width, levels.n_local)
+        # where some rule always fires there is no empty set: no threshold, no default
+        threshold, default = (
+            (-math.inf, math.nan) if empty is None else (EMPTY * empty[0], empty[1])
+        )
+        span = (hi - lo) * scale  # the universe's positions run from 0 to span
+        slope = (span - 0.0) / (hi - lo)  # as np.interp computes it
+        self._consts = np.array([lo, hi, span, slope, threshold, default, longest, 0])
+        self._first = first[group]  # (P, 4)
+        self._cells = np.stack((cell_xp, cell_fp))
+        self._group, self._levels = group, levels
+        lazy = len(levels.mfs) * len(levels.coef) > EAGER_TABLES
+        # few tables: all of them now, so that an evaluation never misses one
+        self._build(np.arange(0 if lazy else len(levels.mfs)))
 
     def __call__(self, x: Sequence[Array]) -> Array:
         """Crisp output (B,) for inputs x, two of (B,)."""
-        rows = interp([*x, *x, x[0]], self._universe, self._scaled, None, None)  # (5, B)
-        rows += self._start  # rounds to whole positions in each item's tables
-        rows = interp(rows, self._cell_xp, self._cell_fp, None, None)  # codes, levels, spare
-        keys = (rows[0] + rows[1]).astype(np.intp)  # whole numbers: exact
-        np.minimum(rows[2], rows[3], out=rows[4])
-        start = self._level_start.take(keys, 1, None, "clip")  # clip: NaN inputs give NaN
-        if self._lazy and start.min() < 0:
-            self._build(keys[start.min(axis=0) < 0])
-            start = self._level_start.take(keys, 1, None, "clip")
-        start += rows[2:]  # at l_1, l_2, min(l_1, l_2), rounded to whole levels
-        terms = interp_complex(start, self._level_xp, self._level_fp, None, None)
-        total = np.add.accumulate(terms, 0)[-1]  # left to right for every item
-        if self._empty is None:
-            return total.imag / total.real
-        return from_moments(total.real, total.imag, *self._empty)
+        x0, x1 = (np.asarray(v, dtype=float) for v in x)
+        if len(x1) != len(x0) or len(self._first) not in (1, len(x0)):
+            raise ValueError(
+                f"partition centroid: inputs of {len(x0)} and {len(x1)} items for "
+                f"{len(self._first)} parameter sets (expected equal lengths, one item per set)"
+            )
+        out = np.empty(len(x0))
+        if _evaluate(self.packed, x0, x1, out):
+            self.build(np.flatnonzero(out == MISSING))
+            _evaluate(self.packed, x0, x1, out)
+        return out
 
-    def _build(self, keys: Array) -> None:
-        """Build the level tables of every key of the parameter groups of `keys` (NaN inputs
-        have none) and keep their arrays.  A whole group at a time: an episode soon visits most
-        of a group's keys, and one build of many tables costs far less than many of few."""
+    def build(self, items: Array) -> None:
+        """Make the Psi tables of the parameter groups of `items` (batch item numbers), all of
+        a group's keys at once: an episode soon visits most of them, and one build of many
+        tables costs far less than many of few."""
+        self._build(np.unique(self._group[items if len(self._group) > 1 else 0]))
+
+    def _build(self, groups: Array) -> None:
         levels = self._levels
-        groups = np.unique(keys[(keys >= 0) & (keys < levels.start.shape[1])] // levels.n_local)
-        levels.build((groups[:, None] * levels.n_local + np.arange(levels.n_local)).ravel())
-        self._level_start, self._level_xp, self._level_fp = levels.start, levels.xp, levels.fp
+        if len(groups):
+            levels.build((groups[:, None] * levels.n_local + np.arange(levels.n_local)).ravel())
+        self._consts[7] = levels.longest
+        tables = np.vstack((levels.xp, levels.fp.real, levels.fp.imag))
+        self.packed: Packed = (self._consts, self._first, self._cells, levels.first, tables)
+
+
+@kernel
+def _search(x: float, xp: Array, lo: int, hi: int) -> int:
+    """The last j in [lo, hi) with xp[j] <= x, for xp[lo] <= x and x < xp[hi] (or hi = len(xp)):
+    where np.interp interpolates from (numpy's search finds that same j in a sorted xp)."""
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if x >= xp[mid]:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@kernel
+def _line(x: float, xp: Array, fp: Array, j: int) -> float:
+    """np.interp's value at x from the point j it found, bit for bit where xp and fp are finite
+    (as here: numpy's retry where the slope gives NaN then never applies)."""
+    if j == len(xp) - 1 or xp[j] == x:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    return slope * (x - xp[j]) + fp[j]
+
+
+@kernel
+def _position(x: float, consts: Array) -> float:
+    """np.interp(x, [lo, hi], [0, span]) for x not NaN."""
+    if x <= consts[0]:
+        return 0.0
+    if x >= consts[1]:
+        return consts[2]
+    return consts[3] * (x - consts[0])
+
+
+@kernel
+def _input(
+    cells: Array, code: int, level: int, position: float, longest: int
+) -> tuple[float, float]:
+    """Half-cell code and level of an input at `position` in the universe, read in the tables
+    that begin at cells[:, code] and cells[:, level].  Both have the same points, so one search
+    serves both; adding a table's start rounds the position, alike for both (their starts are
+    even whole numbers)."""
+    xp, fp = cells[0], cells[1]
+    x = xp[code] + position
+    j = _search(x, xp, code, min(code + longest, len(xp)))
+    return _line(x, xp, fp, j), _line(xp[level] + position, xp, fp, j + level - code)
+
+
+@kernel
+def _psi(levels: Array, lo: int, level: float, longest: int) -> tuple[float, float]:
+    """Area and moment of the Psi table that begins at levels[:, lo], at `level` (rounded to
+    whole levels): np.interp of complex values (numpy's interp_complex, whose slope is each
+    part's step times the inverse width)."""
+    xp, area, moment = levels[0], levels[1], levels[2]
+    x = xp[lo] + level
+    j = _search(x, xp, lo, min(lo + longest, len(xp)))
+    if j == len(xp) - 1 or xp[j] == x:
+        return area[j], moment[j]
+    inv, dx = 1.0 / (xp[j + 1] - xp[j]), x - xp[j]
+    return (
+        (area[j + 1] - area[j]) * inv * dx + area[j],
+        (moment[j + 1] - moment[j]) * inv * dx + moment[j],
+    )
+
+
+@kernel
+def partition_value(packed: Packed, x0: float, x1: float, item: int) -> float:
+    """Crisp output of batch item `item` of a PartitionCentroid for inputs (x0, x1), as its
+    __call__ gives it: NaN for a NaN input, MISSING while the item's Psi tables are not built.
+
+    Each input's position in its universe reads its half-cell code and level in the item's
+    tables; their key reads the three Psi at l_0, l_1, min(l_0, l_1), summed in that order.
+    """
+    consts, first, cells, level_first, levels = packed
+    if math.isnan(x0) or math.isnan(x1):
+        return math.nan
+    at, longest = first[item if len(first) > 1 else 0], int(consts[6])
+    code0, l0 = _input(cells, at[0], at[2], _position(x0, consts), longest)
+    code1, l1 = _input(cells, at[1], at[3], _position(x1, consts), longest)
+    key = int(code0 + code1)
+    if level_first[0, key] < 0:
+        return MISSING
+    a0, m0 = _psi(levels, level_first[0, key], l0, int(consts[7]))
+    a1, m1 = _psi(levels, level_first[1, key], l1, int(consts[7]))
+    a2, m2 = _psi(levels, level_first[2, key], min(l0, l1), int(consts[7]))
+    area, moment = a0 + a1 + a2, m0 + m1 + m2
+    return moment / area if area > consts[4] else consts[5]
+
+
+@kernel
+def _evaluate(packed: Packed, x0: Array, x1: Array, out: Array) -> int:
+    """partition_value of every item into out (B,); how many are MISSING."""
+    missing = 0
+    for b in range(len(out)):
+        out[b] = partition_value(packed, x0[b], x1[b], b)
+        missing += out[b] == MISSING
+    return missing
 
 
 def _scale(lo: float, hi: float) -> float:
