@@ -164,36 +164,23 @@ class _Recorder:
 
     def add(self, k: int, obs: Observation, ref: Reference, command: Array, truth: Truth) -> None:
         """Store step k: the state it started from and what was decided in it."""
-        arrays = self.arrays
-        if not arrays:
-            arrays.update(
-                t=obs.t,
-                pose=truth.pose,
-                odom=obs.pose,
-                velocity=obs.velocity,
-                v_ref=ref.v,
-                theta_ref=ref.theta,
-                command=command,
-                ir=obs.ir,
-                goal=obs.goal,
-                clearance=truth.clearance,
-            )
-            for key, value in arrays.items():
-                arrays[key] = np.empty((self.steps, *np.shape(value)))
-        arrays["t"][k] = obs.t
-        arrays["pose"][k] = truth.pose
-        arrays["odom"][k] = obs.pose
-        arrays["velocity"][k] = obs.velocity
-        arrays["v_ref"][k] = ref.v
-        arrays["theta_ref"][k] = ref.theta
-        arrays["command"][k] = command
-        arrays["ir"][k] = obs.ir
-        arrays["goal"][k] = obs.goal
-        arrays["clearance"][k] = truth.clearance
-        for key, value in ref.extras.items():
-            column = arrays.get(f"ref_{key}")
-            if column is None:  # a diagnostic that appears late reads NaN before
-                column = arrays[f"ref_{key}"] = np.full((self.steps, *np.shape(value)), np.nan)
+        rows = {
+            "t": obs.t,
+            "pose": truth.pose,
+            "odom": obs.pose,
+            "velocity": obs.velocity,
+            "v_ref": ref.v,
+            "theta_ref": ref.theta,
+            "command": command,
+            "ir": obs.ir,
+            "goal": obs.goal,
+            "clearance": truth.clearance,
+            **{f"ref_{key}": value for key, value in ref.extras.items()},
+        }
+        for key, value in rows.items():
+            column = self.arrays.get(key)
+            if column is None:  # NaN before the step it first appears in (a late diagnostic)
+                column = self.arrays[key] = np.full((self.steps, *np.shape(value)), np.nan)
             column[k] = value
 
     def trajectory(self, steps: int) -> dict[str, Array]:
