@@ -30,7 +30,13 @@ if TYPE_CHECKING:
 
 TuningMode = Literal["run", "skip", "read"]
 #: `tune`'s option names -> the stage's fields, for errors that name the study file
-STAGE_FIELDS = {"--tune": "params", "--vary": "vary", "--seeds": "seeds", "--cap": "cap"}
+STAGE_FIELDS = {
+    "--tune": "params",
+    "--vary": "vary",
+    "--seeds": "seeds",
+    "--cap": "cap",
+    "--weights": "weights",
+}
 
 
 @dataclass(frozen=True)
