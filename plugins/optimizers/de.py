@@ -85,9 +85,9 @@ def _donors(keys: Array, i: int) -> tuple[int, int, int]:
     r0 = r1 = r2 = -1
     k0 = k1 = k2 = np.inf
     for m in range(len(keys)):
-        k = keys[m]
         if m == i:
             continue
+        k = keys[m]
         if k < k0:
             r0, r1, r2, k0, k1, k2 = m, r0, r1, k, k0, k1
         elif k < k1:
