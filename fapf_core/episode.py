@@ -3,7 +3,9 @@
 An episode ends when the robot's true position is within the goal tolerance ("goal"), its
 footprint touches an obstacle ("collision"), it leaves the world bounds ("out_of_bounds"),
 it has made no headway for `stall_time` ("stall": the local-minimum case, see
-fapf_core.stall), or at the scenario's time limit ("timeout").
+fapf_core.stall), when a planner's reference or a controller's command is not finite
+("invalid", with a warning: a NaN would otherwise run on as a NaN pose), or at the scenario's
+time limit ("timeout").
 
 A period's bookkeeping of the whole batch (metrics, stall detection, endings) is one compiled
 call; an episode that ended keeps its values while the batch steps on without it.
@@ -25,7 +27,7 @@ from .jit import kernel
 from .scenario import Scenario
 
 Array = np.ndarray
-REASONS = ("goal", "collision", "out_of_bounds", "stall", "timeout")
+REASONS = ("goal", "collision", "out_of_bounds", "stall", "timeout", "invalid")
 #: column names of the multi-column trajectory arrays
 COLUMNS = {
     "pose": ("x", "y", "theta"),
@@ -104,7 +106,7 @@ REASON, END_STEP, ERROR_X, ERROR_Y = range(4)
 STALL = metrics.ROWS  # first row of the stall detector's state
 ENDS = STALL + stall.ROWS  # first row of the loop's own
 ROWS = ENDS + 4
-GOAL, COLLISION, OUTSIDE, STALLED, TIMEOUT = range(1, 6)  # 1 + index in REASONS
+GOAL, COLLISION, OUTSIDE, STALLED, TIMEOUT, INVALID = range(1, 7)  # 1 + index in REASONS
 
 
 @kernel
@@ -121,11 +123,13 @@ def _bookkeeping(
     velocity: Array,
     ref_v: Array,
     ref_theta: Array,
+    command: Array,
 ) -> int:
     """One period's metrics, stall detection and endings for every episode still running: the
     true state at its end (`pose`, `collided`, `clearance`, at time t after `step` periods),
-    what was sensed (`odometry`, `velocity`) and aimed for (`ref_*`) in it.  `limits` holds
-    goal tolerance, bounds (x_lo, y_lo, x_hi, y_hi), stall progress, radius and window.
+    what was sensed (`odometry`, `velocity`), aimed for (`ref_*`) and commanded in it.
+    `limits` holds goal tolerance, bounds (x_lo, y_lo, x_hi, y_hi), stall progress, radius
+    and window.
     Returns how many episodes still run."""
     acc, headway, ends = state[:STALL], state[STALL:ENDS], state[ENDS:]
     tolerance, x_lo, y_lo, x_hi, y_hi = limits[0], limits[1], limits[2], limits[3], limits[4]
@@ -140,7 +144,10 @@ def _bookkeeping(
         x, y = pose[b, 0], pose[b, 1]
         d_goal = math.hypot(x - goal[0], y - goal[1])
         stuck = stall.stalled(headway, b, t, x, y, d_goal, progress, radius, window)
-        if d_goal <= tolerance:
+        finite = math.isfinite(ref_v[b]) and math.isfinite(ref_theta[b])
+        if not (finite and math.isfinite(command[b, 0]) and math.isfinite(command[b, 1])):
+            ends[REASON, b] = INVALID
+        elif d_goal <= tolerance:
             ends[REASON, b] = GOAL
         elif collided[b]:
             ends[REASON, b] = COLLISION
@@ -244,6 +251,7 @@ def run_episode(
             obs.velocity,
             ref.v,
             ref.theta,
+            cmd.values,
         )
         if not running:
             break
@@ -252,6 +260,14 @@ def run_episode(
     ends[REASON, timeout], ends[END_STEP, timeout] = TIMEOUT, k + 1
     reason = np.array(REASONS, dtype=object)[ends[REASON].astype(int) - 1].astype(str)
     end_step = ends[END_STEP].astype(int)
+    if np.any(reason == "invalid"):
+        first = int(np.argmax(reason == "invalid"))
+        warnings.warn(
+            f"{scenario.name}: {int(np.sum(reason == 'invalid'))} of {batch} episodes ended "
+            f"'invalid': planner {planner.name!r} or controller {controller.name!r} returned a "
+            f"non-finite reference or command (episode {first}, period {end_step[first]})",
+            stacklevel=2,
+        )
     odometry_error = np.hypot(ends[ERROR_X], ends[ERROR_Y])
     result = metrics.finish(state[:STALL], reason, end_step, s.dt, odometry_error)
     trajectory = {} if recorder is None else recorder.trajectory(k + 1)

@@ -120,3 +120,32 @@ def test_braking_limit_stops_a_heavy_robot_short_of_a_wall():
     a = 2 * 1.87 / (60.0 * 0.3)
     profile = np.sqrt(2 * 0.5 * a * np.maximum(tr["ir"][:, 1, 0] - 0.05, 0))
     assert np.all(tr["v_ref"][:, 1] <= profile + 1e-12)
+
+
+def test_a_non_finite_reference_ends_the_episode_as_invalid_with_a_warning():
+    """A NaN from a planner used to run on as a NaN pose and end as an 'ok' timeout."""
+    from fapf_core.build import make
+    from fapf_core.episode import LoopSettings, run_episode
+    from fapf_core.scenario import load_scenario
+    from fapf_plugins.planners.apf import ModifiedAPF
+
+    class Broken(ModifiedAPF):
+        name = "broken"
+
+        def plan(self, obs):
+            ref = super().plan(obs)
+            if obs.t[0] >= 1.0:
+                ref.v = np.where(np.arange(len(ref.v)) == 1, np.nan, ref.v)
+            return ref
+
+    seeds = [0, 1]
+    with pytest.warns(UserWarning, match=r"1 of 2 episodes ended 'invalid': planner 'broken'"):
+        result = run_episode(
+            load_scenario("fig13a"),
+            make("robot", "sim", [{}] * 2, seed=seeds),
+            Broken([{}] * 2, seed=seeds),
+            make("controller", "pid", [{}] * 2, seed=seeds),
+            LoopSettings(max_time=5.0),
+        )
+    assert list(result.metrics["reason"]) == ["timeout", "invalid"]
+    assert result.end_step[1] == 21 and np.isfinite(result.metrics["distance"]).all()
