@@ -9,18 +9,23 @@ from fapf_core.episode import REASONS
 from fapf_core.scenario import parse_scenario
 
 
-def field(time_limit=60.0, goal=(6.0, 0.0), **extra):
+def field(time_limit=60.0, goal=(6.0, 0.0), goal_motion=None, **extra):
+    target = {"position": list(goal), **({"motion": goal_motion} if goal_motion else {})}
     return parse_scenario(
         {
             "name": "field",
             "bounds": [-2, -4, 10, 4],
             "time_limit": time_limit,
             "start": {"pose": [0, 0, 0]},
-            "goal": {"position": list(goal)},
+            "goal": target,
             **extra,
         },
         "inline",
     )
+
+
+#: a goal that runs out of the world at 0.45 m/s, ahead of the robot, which follows it out
+ESCAPING = {"kind": "waypoints", "waypoints": [[8, 0], [14, 0]], "speed": 0.45, "mode": "once"}
 
 
 def test_open_field_reaches_goal_on_a_straight_line():
@@ -37,7 +42,7 @@ def test_open_field_reaches_goal_on_a_straight_line():
     ("scenario", "planner_params", "reason"),
     [
         (field(time_limit=3.0), {}, "timeout"),
-        (field(goal=(14.0, 0.0)), {}, "out_of_bounds"),
+        (field(goal=(8.0, 0.0), goal_motion=ESCAPING), {}, "out_of_bounds"),
         (
             field(walls=[{"start": [3, -3], "end": [3, 3], "thickness": 0.2}]),
             {"eta": 0.01, "d0": 0.1, "brake_fraction": 0.0},
