@@ -3,7 +3,8 @@
 Worlds: the closed-loop benchmark's field (5 IR rays, 20 circles, bench_loop.py) and a BARN
 field (a 30 x 30 occupancy grid, 9 rays; its grid ships with the tests).  The robots follow a
 speed and turn-rate reference through a small proportional law (not timed), so they keep
-moving among the obstacles.  Prints Markdown.  Run: python bench/bench_robot.py
+moving among the obstacles; their commands are recorded once and replayed while timing.
+Prints Markdown.  Run: python bench/bench_robot.py
 """
 
 from __future__ import annotations
@@ -36,28 +37,39 @@ def barn_scenario():
     return sc
 
 
-def time_robot(sc, params: dict, batch: int, v: float, turn: float) -> tuple[float, float]:
-    """Best-of-three microseconds per sense() and per act() call."""
-    best_sense = best_act = np.inf
+def commands(sc, params: dict, batch: int, v: float, turn: float) -> list[Command]:
+    """The commands of a closed-loop run (not timed): replayed, they give the same run."""
+    robot = make("robot", "sim", [params] * batch, seed=list(range(batch)))
+    robot.reset(sc, DT)
     turn_rate = turn * np.linspace(0.6, 1.4, batch)
+    out = []
+    for k in range(STEPS):
+        obs = robot.sense()
+        forward = 5.0 * (v - obs.velocity[:, 0])
+        steer = 2.0 * (turn_rate * np.cos(0.01 * k) - obs.velocity[:, 1])
+        out.append(Command(np.column_stack((forward + steer, forward - steer))))
+        robot.act(out[-1])
+    return out
+
+
+def time_robot(sc, params: dict, batch: int, v: float, turn: float) -> tuple[float, float]:
+    """Best-of-three CPU microseconds per sense() and per act() call (CPU time, so that other
+    processes on the machine count less)."""
+    replay = commands(sc, params, batch, v, turn)
+    best_loop = best_sense = np.inf
     for _ in range(3):
         robot = make("robot", "sim", [params] * batch, seed=list(range(batch)))
         robot.reset(sc, DT)
-        sense = act = 0.0
-        for k in range(STEPS + 20):
-            t0 = time.perf_counter()
-            obs = robot.sense()
-            t1 = time.perf_counter()
-            forward = 5.0 * (v - obs.velocity[:, 0])
-            steer = 2.0 * (turn_rate * np.cos(0.01 * k) - obs.velocity[:, 1])
-            cmd = Command(np.column_stack((forward + steer, forward - steer)))
-            t2 = time.perf_counter()
+        start = time.process_time()
+        for cmd in replay:
+            robot.sense()
             robot.act(cmd)
-            t3 = time.perf_counter()
-            if k >= 20:  # after warm-up (and compilation)
-                sense, act = sense + t1 - t0, act + t3 - t2
-        best_sense, best_act = min(best_sense, sense), min(best_act, act)
-    return 1e6 * best_sense / STEPS, 1e6 * best_act / STEPS
+        middle = time.process_time()
+        for _ in replay:
+            robot.sense()
+        end = time.process_time()
+        best_loop, best_sense = min(best_loop, middle - start), min(best_sense, end - middle)
+    return 1e6 * best_sense / STEPS, 1e6 * (best_loop - best_sense) / STEPS
 
 
 def main() -> None:

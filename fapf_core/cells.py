@@ -3,7 +3,8 @@
 Each cell lists the shapes whose bounding box, widened by a margin, touches it (compressed
 rows: `starts` (C + 1,) into `entries`).  A ray walks the cells it crosses, nearest first, and
 stops after the cell that holds its first hit; a distance query widens a ring of cells around
-the point until the best distance found is no farther than the ring's edge.  Both return what
+the point until the best distance found is no farther than the ring's edge.  Each query runs
+over a whole batch of points in one call.  Both return what
 testing every segment returns, bit for bit: a shape's crossing or nearest point lies in a cell
 that lists it, and the margin (far above rounding) covers points on the cells' borders.
 """
@@ -110,83 +111,78 @@ def _exit(p: float, d: float, origin: float, size: float, i: int) -> float:
 
 
 @kernel
-def cast(px: float, py: float, c: float, s: float, segments: Array, cells: Cells) -> float:
-    """Distance along the ray (c, s) from (px, py) to the first of `segments` it crosses."""
+def cast(
+    origin: Array, cos: Array, sin: Array, segments: Array, cells: Cells, ranges: Array
+) -> None:
+    """Lower `ranges` (B, K) to the distance along each ray (cos, sin: (B, K)) from `origin`
+    (B, 2) to the first of `segments` it crosses."""
     x0, y0, size, nx, ny = cells.x0, cells.y0, cells.size, cells.nx, cells.ny
-    best = math.inf
-    if nx == 0:
-        return best
-    t0, t1 = _slab(px, c, x0, x0 + nx * size, 0.0, math.inf)
-    t0, t1 = _slab(py, s, y0, y0 + ny * size, t0, t1)
-    if t0 > t1:
-        return best
-    i, j = cell_of(px + t0 * c, x0, size, nx), cell_of(py + t0 * s, y0, size, ny)
-    while 0 <= i < nx and 0 <= j < ny:
-        cell = j * nx + i
-        for k in range(cells.starts[cell], cells.starts[cell + 1]):
-            best = min(best, ray_segment(px, py, c, s, segments[cells.entries[k]]))
-        tx, ty = _exit(px, c, x0, size, i), _exit(py, s, y0, size, j)
-        if best <= min(tx, ty):  # what lies in cells further on is further away
-            return best
-        if tx < ty:
-            i += 1 if c > 0 else -1
-        else:
-            j += 1 if s > 0 else -1
-    return best
+    starts, entries = cells.starts, cells.entries
+    for b in range(origin.shape[0]):
+        px, py = origin[b, 0], origin[b, 1]
+        for k in range(cos.shape[1]):
+            c, s = cos[b, k], sin[b, k]
+            t0, t1 = _slab(px, c, x0, x0 + nx * size, 0.0, math.inf)  # the ray's part in the grid
+            t0, t1 = _slab(py, s, y0, y0 + ny * size, t0, t1)
+            best = math.inf
+            i, j = cell_of(px + t0 * c, x0, size, nx), cell_of(py + t0 * s, y0, size, ny)
+            while t0 <= t1 and 0 <= i < nx and 0 <= j < ny:
+                for q in range(starts[j * nx + i], starts[j * nx + i + 1]):
+                    e = entries[q]
+                    x1, y1, x2, y2 = segments[e, 0], segments[e, 1], segments[e, 2], segments[e, 3]
+                    best = min(best, ray_segment(px, py, c, s, x1, y1, x2, y2))
+                tx, ty = _exit(px, c, x0, size, i), _exit(py, s, y0, size, j)
+                if best <= min(tx, ty):  # what lies in cells further on is further away
+                    break
+                if tx < ty:
+                    i += 1 if c > 0 else -1
+                else:
+                    j += 1 if s > 0 else -1
+            ranges[b, k] = min(ranges[b, k], best)
 
 
 @kernel
-def _nearest_in(
-    px: float, py: float, segments: Array, cells: Cells, cell: int, best: float
-) -> float:
-    for k in range(cells.starts[cell], cells.starts[cell + 1]):
-        best = min(best, nearest_on_segment(px, py, segments[cells.entries[k]])[0])
-    return best
-
-
-@kernel
-def nearest(px: float, py: float, segments: Array, cells: Cells, best: float) -> float:
-    """The smaller of `best` and the distance from (px, py) to the nearest of `segments`."""
+def nearest(points: Array, segments: Array, cells: Cells, distance: Array) -> None:
+    """Lower `distance` (B,) to the distance from each of `points` (B, 2) to the nearest of
+    `segments`."""
     x0, y0, size, nx, ny = cells.x0, cells.y0, cells.size, cells.nx, cells.ny
-    if nx == 0:
-        return best
-    ci, cj = cell_of(px, x0, size, nx), cell_of(py, y0, size, ny)
-    for k in range(max(nx, ny)):  # the ring of cells k steps from the point's cell
-        i_lo, i_hi, j_lo, j_hi = (
-            max(ci - k, 0),
-            min(ci + k, nx - 1),
-            max(cj - k, 0),
-            min(cj + k, ny - 1),
-        )
-        for j in range(j_lo, j_hi + 1):
-            if j == cj - k or j == cj + k:
-                for i in range(i_lo, i_hi + 1):
-                    best = _nearest_in(px, py, segments, cells, j * nx + i, best)
-            else:
-                if ci - k >= 0:
-                    best = _nearest_in(px, py, segments, cells, j * nx + ci - k, best)
-                if ci + k < nx:
-                    best = _nearest_in(px, py, segments, cells, j * nx + ci + k, best)
-        # anything not yet tested lies in cells beyond the block's inner borders
-        bound = math.inf
-        if ci - k > 0:
-            bound = min(bound, px - (x0 + (ci - k) * size))
-        if ci + k < nx - 1:
-            bound = min(bound, x0 + (ci + k + 1) * size - px)
-        if cj - k > 0:
-            bound = min(bound, py - (y0 + (cj - k) * size))
-        if cj + k < ny - 1:
-            bound = min(bound, y0 + (cj + k + 1) * size - py)
-        if best <= bound:
-            return best
-    return best
+    starts, entries = cells.starts, cells.entries
+    for b in range(points.shape[0]):
+        px, py, best = points[b, 0], points[b, 1], distance[b]
+        ci, cj = cell_of(px, x0, size, nx), cell_of(py, y0, size, ny)
+        for k in range(max(nx, ny)):  # the ring of cells k steps from the point's cell
+            for j in range(max(cj - k, 0), min(cj + k, ny - 1) + 1):
+                edge = j == cj - k or j == cj + k  # a whole row of the ring, else its two ends
+                i, last, step = (
+                    (max(ci - k, 0), min(ci + k, nx - 1), 1) if edge else (ci - k, ci + k, 2 * k)
+                )
+                while i <= last:
+                    if 0 <= i < nx:
+                        for q in range(starts[j * nx + i], starts[j * nx + i + 1]):
+                            e = entries[q]
+                            x1, y1 = segments[e, 0], segments[e, 1]
+                            x2, y2 = segments[e, 2], segments[e, 3]
+                            best = min(best, nearest_on_segment(px, py, x1, y1, x2, y2)[0])
+                    i += step
+            # what is not yet tested lies in cells beyond the inner borders of the block
+            bound = math.inf
+            if ci - k > 0:
+                bound = min(bound, px - (x0 + (ci - k) * size))
+            if ci + k < nx - 1:
+                bound = min(bound, x0 + (ci + k + 1) * size - px)
+            if cj - k > 0:
+                bound = min(bound, py - (y0 + (cj - k) * size))
+            if cj + k < ny - 1:
+                bound = min(bound, y0 + (cj + k + 1) * size - py)
+            if best <= bound:
+                break
+        distance[b] = best
 
 
 @kernel
-def listed(px: float, py: float, cells: Cells) -> Array:
-    """The entries of the cell holding (px, py), none when it lies outside the grid."""
-    fx, fy = (px - cells.x0) / cells.size, (py - cells.y0) / cells.size
-    if cells.nx == 0 or not (0 <= fx < cells.nx and 0 <= fy < cells.ny):
-        return cells.entries[:0]
-    cell = int(fy) * cells.nx + int(fx)
-    return cells.entries[cells.starts[cell] : cells.starts[cell + 1]]
+def cell_at(px: float, py: float, x0: float, y0: float, size: float, nx: int, ny: int) -> int:
+    """The cell holding (px, py) in a grid (Cells' numbers), -1 outside it."""
+    fx, fy = (px - x0) / size, (py - y0) / size
+    if 0 <= fx < nx and 0 <= fy < ny:
+        return int(fy) * nx + int(fx)
+    return -1

@@ -1,9 +1,11 @@
 """Exact 2-D primitives of the simulated world: rays against circles and segments, nearest
 points, point in polygon.
 
-Compiled scalar functions (fapf_core.jit) that the world's queries (world.py, cells.py) call
-per ray and per shape.  A circle is (x, y, r), a segment (x1, y1, x2, y2); polygons, walls and
-grid cells are reduced to their boundary segments.  Rays are unit directions (c, s).
+Compiled functions of numbers only (fapf_core.jit), which the world's queries (world_kernels.py,
+cells.py) call per ray and per shape: a call that passes arrays costs reference counting, one
+of scalars costs nothing once inlined.  A circle is (x, y, r), a segment (x1, y1, x2, y2);
+polygons, walls and grid cells are reduced to their boundary segments.  Rays are unit
+directions (c, s).
 """
 
 from __future__ import annotations
@@ -34,10 +36,13 @@ def ray_circle(dx: float, dy: float, c: float, s: float, r: float) -> float:
 
 
 @kernel
-def ray_segment(ox: float, oy: float, c: float, s: float, seg: Array) -> float:
-    """Distance along the ray (c, s) from (ox, oy) to the segment `seg` (4,), inf if missed."""
-    ax, ay = seg[0] - ox, seg[1] - oy  # origin -> segment start
-    sx, sy = seg[2] - seg[0], seg[3] - seg[1]
+def ray_segment(
+    ox: float, oy: float, c: float, s: float, x1: float, y1: float, x2: float, y2: float
+) -> float:
+    """Distance along the ray (c, s) from (ox, oy) to the segment (x1, y1)-(x2, y2), inf if
+    missed."""
+    ax, ay = x1 - ox, y1 - oy  # origin -> segment start
+    sx, sy = x2 - x1, y2 - y1
     denom = c * sy - s * sx  # d x s
     if denom == 0:
         return math.inf
@@ -49,24 +54,22 @@ def ray_segment(ox: float, oy: float, c: float, s: float, seg: Array) -> float:
 
 
 @kernel
-def nearest_on_segment(px: float, py: float, seg: Array) -> tuple[float, float, float]:
-    """Distance from (px, py) to the segment `seg` (4,) and the segment's nearest point."""
-    sx, sy = seg[2] - seg[0], seg[3] - seg[1]
+def nearest_on_segment(
+    px: float, py: float, x1: float, y1: float, x2: float, y2: float
+) -> tuple[float, float, float]:
+    """Distance from (px, py) to the segment (x1, y1)-(x2, y2) and the segment's nearest point."""
+    sx, sy = x2 - x1, y2 - y1
     length2 = max(sx * sx + sy * sy, 1e-24)
-    u = min(max(((px - seg[0]) * sx + (py - seg[1]) * sy) / length2, 0.0), 1.0)
-    nx, ny = seg[0] + u * sx, seg[1] + u * sy
+    u = min(max(((px - x1) * sx + (py - y1) * sy) / length2, 0.0), 1.0)
+    nx, ny = x1 + u * sx, y1 + u * sy
     return math.hypot(px - nx, py - ny), nx, ny
 
 
 @kernel
-def inside_polygon(px: float, py: float, edges: Array) -> bool:
-    """Whether (px, py) lies inside the closed polygon of `edges` (V, 4) (even-odd rule)."""
-    odd = False
-    for e in range(edges.shape[0]):
-        x1, y1, x2, y2 = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
-        if (y1 > py) != (y2 > py) and px < x1 + (py - y1) * (x2 - x1) / (y2 - y1):
-            odd = not odd
-    return odd
+def crosses(px: float, py: float, x1: float, y1: float, x2: float, y2: float) -> bool:
+    """Whether the polygon edge (x1, y1)-(x2, y2) crosses the ray from (px, py) towards +x:
+    an odd number of crossings means inside (even-odd rule)."""
+    return (y1 > py) != (y2 > py) and px < x1 + (py - y1) * (x2 - x1) / (y2 - y1)
 
 
 def polygon_edges(polygon: Array) -> Array:

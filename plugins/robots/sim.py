@@ -209,34 +209,19 @@ class SimRobot(Robot):
 
     def sense(self) -> Observation:
         n, rays = self.batch, self.ir_angles.shape[1]
-        pose, velocity, ir, goal = (
+        obs = Observation(
+            np.full(n, self.t),
             np.empty((n, 3)),
             np.empty((n, 2)),
             np.empty((n, rays)),
-            np.empty((n, 2)),
-        )
-        kernels.sense(
-            self.x,
-            self.consts,
-            self.seeds,
-            self.step,
-            self.t,
-            *self.world.packed,
-            pose,
-            velocity,
-            ir,
-            goal,
-        )
-        return Observation(
-            np.full(n, self.t),
-            pose,
-            velocity,
-            ir,
             self.ir_angles,
             self.p.ir_range,
-            goal,
+            np.empty((n, 2)),
             self.ir_groups,
         )
+        x, consts = self.x, self.consts
+        kernels.sense(x, consts, self.seeds, self.step, obs.pose, obs.velocity, obs.ir, obs.goal)
+        return obs
 
     def act(self, command: Command) -> None:
         if command.kind != self.spec.accepts:

@@ -15,7 +15,8 @@ import numpy as np
 
 from fapf_core import noise
 from fapf_core.jit import kernel, wrap
-from fapf_core.world import Packed, circles_at, goal_position, scan_point, unpack
+from fapf_core.world_kernels import goal_position, unpack
+from fapf_core.world_kernels import scan as scan_world
 
 Array = np.ndarray
 
@@ -27,7 +28,8 @@ COUNTS = 10  # encoder counts (right, left)
 ODOM = 12  # odometry x, y, theta
 MEASURED = 15  # filtered v, omega from the encoders
 CLEARANCE = 17  # of the robot's centre
-RANGES = 18  # (K,) from the robot's centre along each ray
+GOAL = 18  # goal position x, y
+RANGES = 20  # (K,) from the robot's centre along each ray
 
 # constant columns
 U_MAX, FOOT, MAX_RANGE, IR_LOW, IR_HIGH, NOISE_STD = 0, 1, 2, 3, 4, 5
@@ -47,12 +49,14 @@ def _model_row(c: Array, row: int, xu: Array) -> float:
 
 
 @kernel
-def _drive(x: Array, c: Array, command: Array, dt: float, dynamic: bool) -> tuple[float, float]:
+def _drive(
+    x: Array, c: Array, right: float, left: float, dt: float, dynamic: bool
+) -> tuple[float, float]:
     """Apply the saturated command to the model (x, c: one episode's rows); return the mean
     speed and the turn over the period."""
     xu = x[XU : XU + 5]
-    xu[3] = min(max(command[0], -c[U_MAX]), c[U_MAX])
-    xu[4] = min(max(command[1], -c[U_MAX]), c[U_MAX])
+    xu[3] = min(max(right, -c[U_MAX]), c[U_MAX])
+    xu[4] = min(max(left, -c[U_MAX]), c[U_MAX])
     if dynamic:
         v, omega, theta = _model_row(c, 0, xu), _model_row(c, 1, xu), _model_row(c, 2, xu)
         v_mean, turn = 0.5 * (xu[0] + v), theta - xu[2]
@@ -97,26 +101,22 @@ def _odometry(x: Array, c: Array, v_mean: float, turn: float, dt: float) -> None
 
 
 @kernel
-def _scan(x: Array, c: Array, w: Packed, circles: Array, cos: Array, sin: Array) -> None:
-    """Ranges and clearance of the world at the episode's true pose (cos, sin: scratch (K,))."""
-    k = cos.shape[0]
-    heading_cos, heading_sin = math.cos(x[POSE + 2]), math.sin(x[POSE + 2])
-    for j in range(k):
-        ray_cos, ray_sin = c[IR_COS + j], c[IR_COS + k + j]
-        cos[j] = heading_cos * ray_cos - heading_sin * ray_sin
-        sin[j] = heading_sin * ray_cos + heading_cos * ray_sin
-    x[CLEARANCE] = scan_point(w, circles, x[POSE], x[POSE + 1], cos, sin, c[MAX_RANGE], x[RANGES:])
-
-
-@kernel
 def scan(state: Array, consts: Array, t: float, values: Array, index: Array) -> None:
-    """Scan the world (World.packed) at time t from every episode's true pose."""
+    """Scan the world (World.packed) at time t from every episode's true pose, and note the
+    goal's position."""
     w = unpack(values, index)
-    circles = circles_at(w, t)
     k = state.shape[1] - RANGES
-    cos, sin = np.empty(k), np.empty(k)
-    for b in range(state.shape[0]):
-        _scan(state[b], consts[b], w, circles, cos, sin)
+    cos, sin = np.empty((state.shape[0], k)), np.empty((state.shape[0], k))
+    for b in range(state.shape[0]):  # the rays turned by the heading
+        heading_cos, heading_sin = math.cos(state[b, POSE + 2]), math.sin(state[b, POSE + 2])
+        for j in range(k):
+            ray_cos, ray_sin = consts[b, IR_COS + j], consts[b, IR_COS + k + j]
+            cos[b, j] = heading_cos * ray_cos - heading_sin * ray_sin
+            sin[b, j] = heading_sin * ray_cos + heading_cos * ray_sin
+    origin, max_range = state[:, POSE : POSE + 2], consts[:, MAX_RANGE]
+    scan_world(w, t, origin, cos, sin, max_range, state[:, RANGES:], state[:, CLEARANCE])
+    goal_x, goal_y = goal_position(w, t)
+    state[:, GOAL], state[:, GOAL + 1] = goal_x, goal_y
 
 
 @kernel
@@ -131,16 +131,12 @@ def act(
     index: Array,
 ) -> None:
     """One period of every episode under `command` (B, 2), then the scan at the new time t."""
-    w = unpack(values, index)
-    circles = circles_at(w, t)
-    k = state.shape[1] - RANGES
-    cos, sin = np.empty(k), np.empty(k)
     for b in range(state.shape[0]):
         x, c = state[b], consts[b]
-        v_mean, turn = _drive(x, c, command[b], dt, dynamic)
+        v_mean, turn = _drive(x, c, command[b, 0], command[b, 1], dt, dynamic)
         _move(x, v_mean, turn, dt)
         _odometry(x, c, v_mean, turn, dt)
-        _scan(x, c, w, circles, cos, sin)
+    scan(state, consts, t, values, index)
 
 
 @kernel
@@ -149,17 +145,13 @@ def sense(
     consts: Array,
     seeds: Array,
     step: int,
-    t: float,
-    values: Array,
-    index: Array,
     pose: Array,
     velocity: Array,
     ir: Array,
     goal: Array,
 ) -> None:
     """Fill the observation's odometry pose (B, 3), velocity (B, 2), IR readings (B, K) (scan
-    minus footprint, plus noise of step `step`, clipped) and goal (B, 2) at time t."""
-    gx, gy = goal_position(unpack(values, index), t)
+    minus footprint, plus noise of step `step`, clipped) and goal (B, 2)."""
     k = ir.shape[1]
     for b in range(state.shape[0]):
         x, c = state[b], consts[b]
@@ -171,4 +163,4 @@ def sense(
             if c[NOISE_STD] > 0:
                 reading += c[NOISE_STD] * noise.gaussian(key, j, k)
             ir[b, j] = min(max(reading, c[IR_LOW]), c[IR_HIGH])
-        goal[b, 0], goal[b, 1] = gx, gy
+        goal[b] = x[GOAL : GOAL + 2]
