@@ -16,12 +16,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .geometry import nearest_on_segment, ray_segment
+from .geometry import nearest_offset, ray_segment
 from .jit import kernel
 
 Array = np.ndarray
 MARGIN = 1e-6  # relative to the grid's span: widens each box on registration
 MAX_SIDE = 256  # cells along the longer side at most
+WIDER = 1 + 1e-9  # squared distances this close to the best may still be nearer by hypot
 
 
 class Cells(NamedTuple):
@@ -101,21 +102,29 @@ def _slab(p: float, d: float, lo: float, hi: float, t0: float, t1: float) -> tup
 
 
 @kernel
-def _exit(p: float, d: float, origin: float, size: float, i: int) -> float:
-    """Distance along the ray p + t d to the far border of cell column (or row) i."""
+def _borders(p: float, d: float, origin: float, size: float, i: int) -> tuple[float, float, int]:
+    """Along one axis, for the ray p + t d from cell column (or row) i: the distance to the
+    next border of cells, the distance between borders, and the step to the next cell."""
+    if d == 0:
+        return math.inf, math.inf, 0
+    per = 1.0 / d
     if d > 0:
-        return (origin + (i + 1) * size - p) / d
-    if d < 0:
-        return (origin + i * size - p) / d
-    return math.inf
+        return (origin + (i + 1) * size - p) * per, size * per, 1
+    return (origin + i * size - p) * per, -size * per, -1
 
 
 @kernel
 def cast(
-    origin: Array, cos: Array, sin: Array, segments: Array, cells: Cells, ranges: Array
+    origin: Array,
+    cos: Array,
+    sin: Array,
+    reach: Array,
+    segments: Array,
+    cells: Cells,
+    ranges: Array,
 ) -> None:
     """Lower `ranges` (B, K) to the distance along each ray (cos, sin: (B, K)) from `origin`
-    (B, 2) to the first of `segments` it crosses."""
+    (B, 2) to the first of `segments` it crosses, if that lies within `reach` (B,)."""
     x0, y0, size, nx, ny = cells.x0, cells.y0, cells.size, cells.nx, cells.ny
     starts, entries = cells.starts, cells.entries
     for b in range(origin.shape[0]):
@@ -126,19 +135,21 @@ def cast(
             t0, t1 = _slab(py, s, y0, y0 + ny * size, t0, t1)
             best = math.inf
             i, j = cell_of(px + t0 * c, x0, size, nx), cell_of(py + t0 * s, y0, size, ny)
+            tx, dtx, di = _borders(px, c, x0, size, i)
+            ty, dty, dj = _borders(py, s, y0, size, j)
             while t0 <= t1 and 0 <= i < nx and 0 <= j < ny:
                 for q in range(starts[j * nx + i], starts[j * nx + i + 1]):
                     e = entries[q]
                     x1, y1, x2, y2 = segments[e, 0], segments[e, 1], segments[e, 2], segments[e, 3]
                     best = min(best, ray_segment(px, py, c, s, x1, y1, x2, y2))
-                tx, ty = _exit(px, c, x0, size, i), _exit(py, s, y0, size, j)
-                if best <= min(tx, ty):  # what lies in cells further on is further away
+                if best <= min(tx, ty) or min(tx, ty) > reach[b]:  # further cells are further
                     break
                 if tx < ty:
-                    i += 1 if c > 0 else -1
+                    i, tx = i + di, tx + dtx
                 else:
-                    j += 1 if s > 0 else -1
-            ranges[b, k] = min(ranges[b, k], best)
+                    j, ty = j + dj, ty + dty
+            if best <= reach[b]:
+                ranges[b, k] = min(ranges[b, k], best)
 
 
 @kernel
@@ -162,7 +173,9 @@ def nearest(points: Array, segments: Array, cells: Cells, distance: Array) -> No
                             e = entries[q]
                             x1, y1 = segments[e, 0], segments[e, 1]
                             x2, y2 = segments[e, 2], segments[e, 3]
-                            best = min(best, nearest_on_segment(px, py, x1, y1, x2, y2)[0])
+                            dx, dy = nearest_offset(px, py, x1, y1, x2, y2)
+                            if dx * dx + dy * dy <= best * best * WIDER:  # may be nearer
+                                best = min(best, math.hypot(dx, dy))
                     i += step
             # what is not yet tested lies in cells beyond the inner borders of the block
             bound = math.inf

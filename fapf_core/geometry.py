@@ -44,25 +44,34 @@ def ray_segment(
     ax, ay = x1 - ox, y1 - oy  # origin -> segment start
     sx, sy = x2 - x1, y2 - y1
     denom = c * sy - s * sx  # d x s
-    if denom == 0:
-        return math.inf
+    along = ax * s - ay * c  # u * denom, u the crossing's place on the segment
+    if denom == 0 or along * denom < -0.5 * denom * denom or along * denom > 1.5 * denom * denom:
+        return math.inf  # parallel, or far beyond the segment's ends: no division needed
     t = (ax * sy - ay * sx) / denom
-    u = (ax * s - ay * c) / denom
+    u = along / denom
     if t >= 0 and u >= -CORNER and u <= 1 + CORNER:
         return t
     return math.inf
 
 
 @kernel
-def nearest_on_segment(
+def nearest_point(
     px: float, py: float, x1: float, y1: float, x2: float, y2: float
-) -> tuple[float, float, float]:
-    """Distance from (px, py) to the segment (x1, y1)-(x2, y2) and the segment's nearest point."""
+) -> tuple[float, float]:
+    """The point of the segment (x1, y1)-(x2, y2) nearest to (px, py)."""
     sx, sy = x2 - x1, y2 - y1
     length2 = max(sx * sx + sy * sy, 1e-24)
     u = min(max(((px - x1) * sx + (py - y1) * sy) / length2, 0.0), 1.0)
-    nx, ny = x1 + u * sx, y1 + u * sy
-    return math.hypot(px - nx, py - ny), nx, ny
+    return x1 + u * sx, y1 + u * sy
+
+
+@kernel
+def nearest_offset(
+    px: float, py: float, x1: float, y1: float, x2: float, y2: float
+) -> tuple[float, float]:
+    """The offset from the segment's nearest point to (px, py): its distance is the hypot."""
+    nx, ny = nearest_point(px, py, x1, y1, x2, y2)
+    return px - nx, py - ny
 
 
 @kernel

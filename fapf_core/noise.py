@@ -18,6 +18,8 @@ _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)
 _S11, _S27, _S30, _S31 = np.uint64(11), np.uint64(27), np.uint64(30), np.uint64(31)
 _HALF_ULP, _TWO_53 = 0.5, 9007199254740992.0
+#: no gaussian() number is larger in magnitude (its smallest uniform number is 2^-54)
+MAX_GAUSSIAN = math.sqrt(-2.0 * math.log(_HALF_ULP / _TWO_53))
 
 
 @kernel

@@ -17,7 +17,7 @@ import numpy as np
 
 from . import cells as cellgrid
 from .cells import Cells
-from .geometry import crosses, nearest_on_segment, ray_circle
+from .geometry import crosses, nearest_point, ray_circle
 from .jit import kernel
 from .motion import interp
 
@@ -207,14 +207,16 @@ def scan(
     cos: Array,
     sin: Array,
     max_range: Array,
+    reach: Array,
     ranges: Array,
     clearance: Array,
 ) -> None:
     """Fill ranges (B, K) along rays (cos, sin) from origins (B, 2) and the origins' clearance
-    (B,), negative inside an obstacle, at time t (World.scan)."""
+    (B,), negative inside an obstacle, at time t (World.scan).  Circles whose surface lies
+    beyond max_range (B,) are not cast, nor segments crossed beyond reach (B,): they read inf."""
     _cast_circles(circles_at(w, t), origin, cos, sin, max_range, ranges, clearance)
     if w.segments.shape[0]:
-        cellgrid.cast(origin, cos, sin, w.segments, w.segment_cells, ranges)
+        cellgrid.cast(origin, cos, sin, reach, w.segments, w.segment_cells, ranges)
         cellgrid.nearest(origin, w.segments, w.segment_cells, clearance)
     if w.polygons:
         _negative_inside(w, origin, clearance)
@@ -232,8 +234,9 @@ def scan_world(
     ranges: Array,
     clearance: Array,
 ) -> None:
-    """scan() of a world given as World.packed."""
-    scan(unpack(values, index), t, origin, cos, sin, max_range, ranges, clearance)
+    """scan() of a world given as World.packed, every segment crossed counted."""
+    reach = np.full(origin.shape[0], math.inf)
+    scan(unpack(values, index), t, origin, cos, sin, max_range, reach, ranges, clearance)
 
 
 @kernel
@@ -268,7 +271,8 @@ def nearest_obstacles(
                     w.segments[e, 2],
                     w.segments[e, 3],
                 )
-                d, x, y = nearest_on_segment(px, py, x1, y1, x2, y2)
+                x, y = nearest_point(px, py, x1, y1, x2, y2)
+                d = math.hypot(px - x, py - y)
                 if d < best or e == w.groups[g, 0]:  # the first nearest, as argmin
                     best, bx, by = d, x, y
             dist[b, n + g], near[b, n + g, 0], near[b, n + g, 1] = best, bx, by

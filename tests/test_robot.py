@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 from fapf_plugins.robots.sim import SimRobot, discretise
 
+from fapf_core import noise
 from fapf_core.interfaces import Command
+from fapf_core.mathutil import rotate
 from fapf_core.scenario import parse_scenario
 
 DT = 0.05
@@ -160,6 +162,28 @@ def test_observations_share_only_the_read_only_sensor_layout():
         a, b = getattr(first, key), getattr(second, key)
         assert not np.shares_memory(a, b) and b.flags.c_contiguous, key
     assert second.t.tolist() == [DT, DT] and second.goal.tolist() == [[40, 0], [40, 0]]
+
+
+def test_ir_readings_are_the_full_scan_minus_footprint_plus_noise_clipped():
+    (barn,) = barn_fields()
+    params = [{"ir_noise_std": std, "ir_range": 1.0, "ir_min": 0.1} for std in (0.0, 0.05, 0.4)]
+    robot = SimRobot(params * 30, seed=range(90))
+    robot.reset(barn, DT)
+    rng = np.random.default_rng(1)
+    robot.pose[:] = rng.uniform([-4.5, 4.5, -np.pi], [0, 10, np.pi], (90, 3))  # in the field
+    robot.state[:, 2] = robot.pose[:, 2]
+    for _ in range(5):
+        robot.act(Command(rng.uniform(-1, 2, (90, 2)), "torque"))
+    obs, p = robot.sense(), robot.p
+    cos, sin = rotate(np.cos(obs.ir_angles), np.sin(obs.ir_angles), robot.pose[:, 2])
+    ranges = robot.world.scan(robot.pose[:, :2], cos, sin, robot.t)[0]
+    keys = [np.uint64(noise.key(seed, robot.step)) for seed in robot.seeds]
+    rays = range(cos.shape[1])
+    gauss = np.array([[noise.gaussian(key, j, len(rays)) for j in rays] for key in keys])
+    readings = ranges - p.footprint_radius[:, None] + p.ir_noise_std[:, None] * gauss
+    expected = np.minimum(np.maximum(readings, p.ir_min[:, None]), p.ir_range[:, None])
+    assert (obs.ir < p.ir_range[:, None]).mean() > 0.3  # walls are seen
+    assert np.array_equal(obs.ir, expected)
 
 
 def test_an_episode_does_not_depend_on_the_rest_of_its_batch():

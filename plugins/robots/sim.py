@@ -14,6 +14,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import model_validator
 
+from fapf_core import noise
 from fapf_core.interfaces import (
     Command,
     Context,
@@ -184,15 +185,17 @@ class SimRobot(Robot):
         """Per-episode constants of the step, (B, C) in the column order of sim_kernels."""
         limit = p.tau_max if self.model == "dynamic" else p.v_max / p.wheel_radius
         metres_per_count = 2 * np.pi * p.wheel_radius * p.odometry_scale / p.encoder_cpr
+        max_range = p.ir_range + p.footprint_radius  # from the centre
         ad, bd = discretise(p, self.dt)
         return np.column_stack(
             (
                 limit,
                 p.footprint_radius,
-                p.ir_range + p.footprint_radius,  # max_range from the centre
                 p.ir_min,
                 p.ir_range,
                 p.ir_noise_std,
+                max_range,
+                max_range + noise.MAX_GAUSSIAN * p.ir_noise_std + 1e-9,  # reach
                 p.wheel_radius,
                 p.half_track,
                 p.encoder_cpr / (2 * np.pi),  # counts per wheel radian
@@ -210,7 +213,7 @@ class SimRobot(Robot):
     def sense(self) -> Observation:
         n, rays = self.batch, self.ir_angles.shape[1]
         obs = Observation(
-            np.full(n, self.t),
+            np.empty(n),
             np.empty((n, 3)),
             np.empty((n, 2)),
             np.empty((n, rays)),
@@ -219,8 +222,8 @@ class SimRobot(Robot):
             np.empty((n, 2)),
             self.ir_groups,
         )
-        x, consts = self.x, self.consts
-        kernels.sense(x, consts, self.seeds, self.step, obs.pose, obs.velocity, obs.ir, obs.goal)
+        x, consts, out = self.x, self.consts, (obs.t, obs.pose, obs.velocity, obs.ir, obs.goal)
+        kernels.sense(x, consts, self.seeds, self.step, self.t, *out)
         return obs
 
     def act(self, command: Command) -> None:
@@ -236,5 +239,7 @@ class SimRobot(Robot):
         kernels.act(self.x, self.consts, values, self.dt, dynamic, self.t, *self.world.packed)
 
     def truth(self) -> Truth:
-        clear = self.x[:, kernels.CLEARANCE] - self.p.footprint_radius
-        return Truth(self.pose.copy(), clear < 0, clear)
+        n = self.batch
+        truth = Truth(np.empty((n, 3)), np.empty(n, dtype=bool), np.empty(n))
+        kernels.truth(self.x, self.consts, truth.pose, truth.clearance, truth.collided)
+        return truth

@@ -32,11 +32,13 @@ GOAL = 18  # goal position x, y
 RANGES = 20  # (K,) from the robot's centre along each ray
 
 # constant columns
-U_MAX, FOOT, MAX_RANGE, IR_LOW, IR_HIGH, NOISE_STD = 0, 1, 2, 3, 4, 5
-WHEEL_RADIUS, HALF_TRACK, COUNTS_PER_RAD, PER_WHEEL_RADIUS = 6, 7, 8, 9
-COUNT_FORWARD, COUNT_TURN, FILTER_KEEP, FILTER_GAIN = 10, 11, 12, 13  # odometry per count
-ABD = 14  # (15,) the 3 x 5 matrix [Ad Bd] of the dynamic model, row by row
-IR_COS = 29  # (K,) cos, then (K,) sin of the sensor directions relative to the heading
+U_MAX, FOOT, IR_LOW, IR_HIGH, NOISE_STD = 0, 1, 2, 3, 4
+MAX_RANGE = 5  # circles whose surface lies further from the centre are not cast
+REACH = 6  # segments crossed further away cannot show in a reading, whatever its noise
+WHEEL_RADIUS, HALF_TRACK, COUNTS_PER_RAD, PER_WHEEL_RADIUS = 7, 8, 9, 10
+COUNT_FORWARD, COUNT_TURN, FILTER_KEEP, FILTER_GAIN = 11, 12, 13, 14  # odometry per count
+ABD = 15  # (15,) the 3 x 5 matrix [Ad Bd] of the dynamic model, row by row
+IR_COS = 30  # (K,) cos, then (K,) sin of the sensor directions relative to the heading
 
 
 @kernel
@@ -113,8 +115,8 @@ def scan(state: Array, consts: Array, t: float, values: Array, index: Array) -> 
             ray_cos, ray_sin = consts[b, IR_COS + j], consts[b, IR_COS + k + j]
             cos[b, j] = heading_cos * ray_cos - heading_sin * ray_sin
             sin[b, j] = heading_sin * ray_cos + heading_cos * ray_sin
-    origin, max_range = state[:, POSE : POSE + 2], consts[:, MAX_RANGE]
-    scan_world(w, t, origin, cos, sin, max_range, state[:, RANGES:], state[:, CLEARANCE])
+    origin, max_range, reach = state[:, POSE : POSE + 2], consts[:, MAX_RANGE], consts[:, REACH]
+    scan_world(w, t, origin, cos, sin, max_range, reach, state[:, RANGES:], state[:, CLEARANCE])
     goal_x, goal_y = goal_position(w, t)
     state[:, GOAL], state[:, GOAL + 1] = goal_x, goal_y
 
@@ -145,16 +147,19 @@ def sense(
     consts: Array,
     seeds: Array,
     step: int,
+    t: float,
+    times: Array,
     pose: Array,
     velocity: Array,
     ir: Array,
     goal: Array,
 ) -> None:
-    """Fill the observation's odometry pose (B, 3), velocity (B, 2), IR readings (B, K) (scan
-    minus footprint, plus noise of step `step`, clipped) and goal (B, 2)."""
+    """Fill the observation at time t of step `step`: times (B,), odometry pose (B, 3),
+    velocity (B, 2), IR readings (B, K) (scan minus footprint, plus noise, clipped), goal."""
     k = ir.shape[1]
     for b in range(state.shape[0]):
         x, c = state[b], consts[b]
+        times[b] = t
         pose[b] = x[ODOM : ODOM + 3]
         velocity[b] = x[MEASURED : MEASURED + 2]
         key = noise.key(seeds[b], step)
@@ -164,3 +169,12 @@ def sense(
                 reading += c[NOISE_STD] * noise.gaussian(key, j, k)
             ir[b, j] = min(max(reading, c[IR_LOW]), c[IR_HIGH])
         goal[b] = x[GOAL : GOAL + 2]
+
+
+@kernel
+def truth(state: Array, consts: Array, pose: Array, clearance: Array, collided: Array) -> None:
+    """Fill the true pose (B, 3), the footprint's clearance (B,) and whether it collides."""
+    for b in range(state.shape[0]):
+        pose[b] = state[b, POSE : POSE + 3]
+        clearance[b] = state[b, CLEARANCE] - consts[b, FOOT]
+        collided[b] = clearance[b] < 0
