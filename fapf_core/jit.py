@@ -28,6 +28,12 @@ def kernel(fn: F) -> F:
     return numba.njit(cache=True, nogil=True, error_model="numpy")(fn)  # type: ignore[return-value]
 
 
+def inline(fn: F) -> F:
+    """A kernel's helper compiled into each kernel that calls it (numba's inline="always"): a
+    call costs about 15 ns per array it takes, too much for helpers called per batch item."""
+    return numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")(fn)  # type: ignore[return-value]
+
+
 @kernel
 def wrap(angle: float) -> float:
     """An angle wrapped to (-pi, pi], as mathutil.wrap (numpy's float remainder)."""

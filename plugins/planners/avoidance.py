@@ -6,16 +6,30 @@ Mamdani systems give the collision risk (F, N), and while following: the turn aw
 followed obstacle (F, S; negative = back towards it, to keep contact round corners) and the
 speed factor.  The paper states only the behaviour (turn away while the risk is high, then an
 axis correction back to the APF); these tables are a reconstruction that shows it.
+
+The systems are evaluated on the toolkit's partition path, by its kernel: compiled callers (the
+FAPF's period) take the tables of all three packed in one array (`tables`) and call `risk` and
+`follow` per episode.
 """
 
 from __future__ import annotations
+
+import functools
+import math
 
 import numpy as np
 
 from fapf_core.fuzzy.inference import Mamdani
 from fapf_core.fuzzy.membership import MF
+from fapf_core.fuzzy.partition import Packed, partition_value
 from fapf_core.fuzzy.rules import RuleBase
 from fapf_core.fuzzy.variables import Variable
+from fapf_core.jit import inline, kernel
+
+Array = np.ndarray
+RISK, TURN, SPEED = range(3)  # the systems, in the order of their tables
+TABLES = 5  # arrays of a PartitionCentroid's packed tables
+Systems = tuple[Packed, Packed, Packed]  # the risk, turn and speed systems' tables
 
 DISTANCE = ("Near", "Medium", "Far")
 
@@ -99,13 +113,94 @@ class Avoidance:
         self.risk_system = _system(RISK_TABLE, risk)
         self.turn_system = _system(TURN_TABLE, turn)
         self.speed_system = _system(SPEED_TABLE, speed)
+        systems = (self.risk_system, self.turn_system, self.speed_system)
+        self.tables = pack([_partition_tables(s) for s in systems])
 
-    def risk(self, front: np.ndarray, nearer: np.ndarray) -> np.ndarray:
+    def risk(self, front: Array, nearer: Array) -> Array:
         """Collision risk in [0, 1]."""
-        return np.clip(self.risk_system(front, nearer, path="fast"), 0.0, 1.0)
+        return self._outputs(front, nearer)[RISK]
 
-    def follow(self, front: np.ndarray, followed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def follow(self, front: Array, followed: Array) -> tuple[Array, Array]:
         """Turn away from the followed obstacle (rad, -pi/8 .. pi/2) and speed factor (0 .. 1)."""
-        turn = np.clip(self.turn_system(front, followed, path="fast"), -np.pi / 8, np.pi / 2)
-        speed = np.clip(self.speed_system(front, followed, path="fast"), 0.0, 1.0)
-        return turn, speed
+        out = self._outputs(front, followed)
+        return out[TURN], out[SPEED]
+
+    def _outputs(self, front: Array, side: Array) -> Array:
+        x0, x1 = np.broadcast_arrays(np.asarray(front, float), np.asarray(side, float))
+        out = np.empty((3, x0.size))
+        _evaluate(self.tables, x0.ravel(), x1.ravel(), out)
+        return out.reshape(3, *x0.shape)
+
+
+@functools.cache
+def avoidance_tables() -> Array:
+    """The packed tables of the avoidance systems, built once per process (they are fixed)."""
+    return Avoidance().tables
+
+
+def _partition_tables(system: Mamdani) -> Packed:
+    """A system's partition tables, all built (one parameter group: made with the system)."""
+    partition = system.partition
+    if partition is None or np.any(partition.packed[3] < 0):
+        raise ValueError("avoidance: each system must take the partition path, tables built")
+    return partition.packed
+
+
+def pack(systems: list[Packed]) -> Array:
+    """The tables of several partition systems in one flat array, one kernel argument: a header
+    of (start, rows, columns) per table, then the tables; `systems` reads them back."""
+    arrays = [np.atleast_2d(a).astype(float) for packed in systems for a in packed]
+    header = 3 * len(arrays)
+    starts = header + np.cumsum([0] + [a.size for a in arrays[:-1]])
+    shapes = [(start, *a.shape) for start, a in zip(starts, arrays, strict=True)]
+    return np.concatenate([np.ravel(shapes).astype(float), *(a.ravel() for a in arrays)])
+
+
+@inline
+def _table(tables: Array, i: int) -> Array:
+    """Table i of a packed array, as the 2-D view it was."""
+    start, rows, cols = int(tables[3 * i]), int(tables[3 * i + 1]), int(tables[3 * i + 2])
+    return tables[start : start + rows * cols].reshape(rows, cols)
+
+
+@inline
+def systems(tables: Array) -> Systems:
+    """The systems' partition tables (each a PartitionCentroid.packed) from a packed array:
+    read once per kernel call, not per item."""
+    return _packed(tables, RISK), _packed(tables, TURN), _packed(tables, SPEED)
+
+
+@inline
+def _packed(tables: Array, s: int) -> Packed:
+    i = TABLES * s
+    consts, start, cells = _table(tables, i)[0], _table(tables, i + 1), _table(tables, i + 2)
+    return consts, start, cells, _table(tables, i + 3), _table(tables, i + 4)
+
+
+@inline
+def clip(x: float, lo: float, hi: float) -> float:
+    """np.clip of one number."""
+    return np.minimum(np.maximum(x, lo), hi)
+
+
+@inline
+def risk(systems: Systems, front: float, nearer: float) -> float:
+    """Collision risk in [0, 1] from the normalised front and nearer-side distances."""
+    return clip(partition_value(systems[RISK], front, nearer, 0), 0.0, 1.0)
+
+
+@inline
+def follow(systems: Systems, front: float, followed: float) -> tuple[float, float]:
+    """Turn away from the followed obstacle (rad, -pi/8 .. pi/2) and speed factor (0 .. 1)."""
+    turn = partition_value(systems[TURN], front, followed, 0)
+    speed = partition_value(systems[SPEED], front, followed, 0)
+    return clip(turn, -math.pi / 8, math.pi / 2), clip(speed, 0.0, 1.0)
+
+
+@kernel
+def _evaluate(tables: Array, front: Array, side: Array, out: Array) -> None:
+    """risk, turn and speed (3, B) of every item, each on (front, side)."""
+    layer = systems(tables)
+    for b in range(len(front)):
+        out[RISK, b] = risk(layer, front[b], side[b])
+        out[TURN, b], out[SPEED, b] = follow(layer, front[b], side[b])

@@ -15,20 +15,51 @@ Modes per episode:
   controllers then bring heading and speed back to the APF's.  This progress condition is OUR
   addition [RECON]: without a memory of where avoidance began, a reactive layer cannot leave a
   U-shaped trap.
+
+A period of the whole batch is one compiled call: the modified APF (apf.apf_episode), the
+fuzzy systems (avoidance.risk, avoidance.follow) and the modes, whose state (side, goal distance
+where avoidance began, held heading) is a (B, 3) array carried from period to period.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from fapf_core.interfaces import Context, Observation, Reference
-from fapf_core.mathutil import wrap
+from fapf_core.jit import kernel, wrap
 from fapf_core.params import param
 
-from .apf import ModifiedAPF, ModifiedAPFParams
-from .avoidance import Avoidance
+from .apf import (
+    BRAKE,
+    COLUMNS,
+    FORCE,
+    FRONT,
+    LEFT,
+    OBSTACLES,
+    RIGHT,
+    ROWS,
+    THETA,
+    V_MAX,
+    ModifiedAPF,
+    ModifiedAPFParams,
+    V,
+    apf_episode,
+    attraction,
+    nearest,
+    obstacle_points,
+)
+from .avoidance import Systems, avoidance_tables, follow, risk, systems
 
 TIE = 0.05  # m or rad: readings closer than this count as equal when choosing a side
+# columns of the packed parameters after the APF's
+AVOID_RANGE, TRIGGER_RISK, STUCK_RATIO, RELEASE_RISK, TURN_RATE, LEAVE_MARGIN, DT = range(
+    COLUMNS, COLUMNS + 7
+)
+RISK, SIDE = ROWS, ROWS + 1  # rows of the output after the APF's
+SIDE_NOW, START_DISTANCE, HOLD = range(3)  # columns of the state
+EXTRAS = {"force": FORCE, "obstacles": OBSTACLES, "risk": RISK, "side": SIDE}
 
 
 class FAPFParams(ModifiedAPFParams):
@@ -79,58 +110,116 @@ class FAPF(ModifiedAPF):
 
     def reset(self, ctx: Context) -> None:
         super().reset(ctx)
-        self.avoid = Avoidance()
-        self.side = np.zeros(self.batch)  # +1 turns left (obstacle kept on the right), -1 right
-        self.start_distance = np.full(self.batch, np.inf)
-        self.hold = np.zeros(self.batch)  # reference heading while avoiding
+        self.tables = avoidance_tables()
+        # side: +1 turns left (obstacle kept on the right), -1 right, 0 not avoiding; the goal
+        # distance where avoidance began; the reference heading while avoiding
+        self.state = np.zeros((self.batch, 3))
+        self.state[:, START_DISTANCE] = np.inf
+
+    def columns(self) -> list[np.ndarray | float]:
+        p = self.p
+        return [
+            *super().columns(),
+            *(p.avoid_range, p.trigger_risk, p.stuck_ratio, p.release_risk, p.turn_rate),
+            *(p.leave_margin, self.ctx.dt),
+        ]
 
     def plan(self, obs: Observation) -> Reference:
-        apf, brake = self.apf_reference(obs)
-        p = self.p
-        left, right, heading = obs.left, obs.right, obs.pose[:, 2]
-        d_goal = np.hypot(*(obs.goal - obs.pose[:, :2]).T)
-        front = self._normalised(obs.front, obs)
-        risk = self.avoid.risk(front, self._normalised(np.minimum(left, right), obs))
-        pull = self.attraction(d_goal)
-        to_goal = np.arctan2(obs.goal[:, 1] - obs.pose[:, 1], obs.goal[:, 0] - obs.pose[:, 0])
-        pushed_back = np.cos(apf.theta - to_goal) < 0  # repulsion outweighs the attraction
-        weak = apf.extras["force"] < p.stuck_ratio * pull
-        stuck = (weak | pushed_back) & (apf.extras["obstacles"] > 0)
-        begin = (self.side == 0) & ((risk >= p.trigger_risk) | stuck)
-        self.side = np.where(begin, self._open_side(left, right, apf.theta - heading), self.side)
-        self.start_distance = np.where(begin, d_goal, self.start_distance)
-        self.hold = np.where(begin, heading, self.hold)
-        leave = (self.side != 0) & (d_goal < self.start_distance - p.leave_margin)
-        leave &= risk < p.release_risk
-        leave &= self._clear(obs, apf.theta)
-        self.side = np.where(leave, 0.0, self.side)
-        followed = np.where(self.side > 0, right, left)
-        turn, speed = self.avoid.follow(front, self._normalised(followed, obs))
-        avoiding = self.side != 0
-        step = self.side * turn * p.turn_rate * self.ctx.dt
-        lead = np.clip(wrap(self.hold + step - heading), -np.pi / 2, np.pi / 2)
-        self.hold = wrap(heading + lead)
-        theta = np.where(avoiding, self.hold, apf.theta)
-        v_avoid = speed * self.ctx.spec.v_max * np.maximum(np.cos(lead), 0.0)
-        v = np.where(avoiding, np.minimum(v_avoid, brake), apf.v)
-        return Reference(v, theta, {**apf.extras, "risk": risk, "side": self.side.copy()})
+        out = np.empty((SIDE + 1, len(obs.ir)))
+        fapf_kernel(self.config, self.state, self.tables, *self.inputs(obs), out)
+        extras = {key: out[row] for key, row in EXTRAS.items()}
+        return Reference(out[V], out[THETA], extras)
 
-    def _normalised(self, distance: np.ndarray, obs: Observation) -> np.ndarray:
-        """Distance over avoid_range, at most 1; a reading at the sensor's range (nothing seen)
-        is 1 too, even when the sensor reaches less far than avoid_range."""
-        scaled = np.minimum(distance / self.p.avoid_range, 1.0)
-        return np.where(distance >= obs.ir_max, 1.0, scaled)
 
-    @staticmethod
-    def _open_side(left: np.ndarray, right: np.ndarray, towards_apf: np.ndarray) -> np.ndarray:
-        """The more open side; on a tie the side the APF points to; on a tie again, left."""
-        towards_apf = wrap(towards_apf)
-        side = np.where(np.abs(towards_apf) > TIE, np.sign(towards_apf), 1.0)
-        return np.where(np.abs(left - right) > TIE, np.sign(left - right), side)
+@kernel
+def fapf_kernel(
+    config: np.ndarray,
+    state: np.ndarray,
+    tables: np.ndarray,
+    pose: np.ndarray,
+    goal: np.ndarray,
+    ir: np.ndarray,
+    layout: np.ndarray,
+    ir_max: np.ndarray,
+    groups: np.ndarray,
+    dist: np.ndarray,
+    near: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """One period of the FAPF for the batch: reference rows into out, the modes in state."""
+    points = obstacle_points(config, pose, ir, layout, ir_max, dist, near)
+    layer = systems(tables)
+    for b in range(len(ir)):
+        c, s = config[b], state[b]
+        v, theta, force, count, brake = apf_episode(b, config, pose, goal, ir, groups, points)
+        out[FORCE, b], out[OBSTACLES, b], out[BRAKE, b] = force, count, brake
+        x, y, heading = pose[b, 0], pose[b, 1], pose[b, 2]
+        left, right = nearest(ir[b], groups[LEFT, b]), nearest(ir[b], groups[RIGHT, b])
+        d_goal = math.hypot(goal[b, 0] - x, goal[b, 1] - y)
+        front = normalised(c, nearest(ir[b], groups[FRONT, b]), ir_max[b])
+        danger = risk(layer, front, normalised(c, np.minimum(left, right), ir_max[b]))
+        to_goal = math.atan2(goal[b, 1] - y, goal[b, 0] - x)
+        pushed_back = math.cos(theta - to_goal) < 0  # repulsion outweighs the attraction
+        weak = force < c[STUCK_RATIO] * attraction(c, d_goal)
+        stuck = (weak or pushed_back) and count > 0
+        if s[SIDE_NOW] == 0 and (danger >= c[TRIGGER_RISK] or stuck):
+            s[SIDE_NOW] = open_side(left, right, theta - heading)
+            s[START_DISTANCE], s[HOLD] = d_goal, heading
+        if (
+            s[SIDE_NOW] != 0
+            and d_goal < s[START_DISTANCE] - c[LEAVE_MARGIN]
+            and danger < c[RELEASE_RISK]
+            and clear(c, ir[b], layout[0, b], heading, theta)
+        ):
+            s[SIDE_NOW] = 0.0
+        if s[SIDE_NOW] != 0:
+            followed = normalised(c, right if s[SIDE_NOW] > 0 else left, ir_max[b])
+            v, theta = held_reference(c, s, layer, front, followed, heading, brake)
+        out[V, b], out[THETA, b], out[RISK, b], out[SIDE, b] = v, theta, danger, s[SIDE_NOW]
 
-    def _clear(self, obs: Observation, apf_theta: np.ndarray) -> np.ndarray:
-        """No obstacle within avoid_range on the rays within 45 degrees of the APF heading."""
-        relative = np.abs(wrap(obs.pose[:, 2:3] + obs.ir_angles - apf_theta[:, None]))
-        near = (obs.ir < self.p.avoid_range[:, None]) & (relative <= np.pi / 4 + 1e-9)
-        facing = np.abs(wrap(apf_theta - obs.pose[:, 2])) <= np.pi / 2
-        return facing & ~near.any(axis=1)
+
+@kernel
+def held_reference(
+    c: np.ndarray,
+    s: np.ndarray,
+    layer: Systems,
+    front: float,
+    followed: float,
+    heading: float,
+    brake: float,
+) -> tuple[float, float]:
+    """Speed and heading while avoiding: the fuzzy turn moves the held heading (at most 90
+    degrees ahead of the robot) as a yaw rate; the fuzzy speed, slowed while the heading lags."""
+    turn, speed = follow(layer, front, followed)
+    step = s[SIDE_NOW] * turn * c[TURN_RATE] * c[DT]
+    lead = np.minimum(np.maximum(wrap(s[HOLD] + step - heading), -np.pi / 2), np.pi / 2)
+    s[HOLD] = wrap(heading + lead)
+    return np.minimum(speed * c[V_MAX] * np.maximum(math.cos(lead), 0.0), brake), s[HOLD]
+
+
+@kernel
+def normalised(c: np.ndarray, distance: float, ir_max: float) -> float:
+    """Distance over avoid_range, at most 1; a reading at the sensor's range (nothing seen)
+    is 1 too, even when the sensor reaches less far than avoid_range."""
+    return 1.0 if distance >= ir_max else np.minimum(distance / c[AVOID_RANGE], 1.0)
+
+
+@kernel
+def open_side(left: float, right: float, towards_apf: float) -> float:
+    """The more open side; on a tie the side the APF points to; on a tie again, left."""
+    if abs(left - right) > TIE:
+        return math.copysign(1.0, left - right)
+    towards_apf = wrap(towards_apf)
+    return math.copysign(1.0, towards_apf) if abs(towards_apf) > TIE else 1.0
+
+
+@kernel
+def clear(c: np.ndarray, ir: np.ndarray, angles: np.ndarray, heading: float, theta: float) -> bool:
+    """No obstacle within avoid_range on the rays within 45 degrees of the APF heading, and
+    the APF heading not behind the robot."""
+    if not abs(wrap(theta - heading)) <= np.pi / 2:
+        return False
+    for k in range(len(ir)):
+        if ir[k] < c[AVOID_RANGE] and abs(wrap(heading + angles[k] - theta)) <= np.pi / 4 + 1e-9:
+            return False
+    return True
