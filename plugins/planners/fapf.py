@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from fapf_core.interfaces import Context, Observation, Reference
-from fapf_core.jit import kernel, wrap
+from fapf_core.jit import inline, kernel, wrap
 from fapf_core.params import param
 
 from .apf import (
@@ -152,33 +152,57 @@ def fapf_kernel(
     for b in range(len(ir)):
         c, s = config[b], state[b]
         v, theta, force, count, brake = apf_episode(b, config, pose, goal, ir, groups, points)
-        out[FORCE, b], out[OBSTACLES, b], out[BRAKE, b] = force, count, brake
-        x, y, heading = pose[b, 0], pose[b, 1], pose[b, 2]
         left, right = nearest(ir[b], groups[LEFT, b]), nearest(ir[b], groups[RIGHT, b])
-        d_goal = math.hypot(goal[b, 0] - x, goal[b, 1] - y)
-        front = normalised(c, nearest(ir[b], groups[FRONT, b]), ir_max[b])
-        danger = risk(layer, front, normalised(c, np.minimum(left, right), ir_max[b]))
-        to_goal = math.atan2(goal[b, 1] - y, goal[b, 0] - x)
-        pushed_back = math.cos(theta - to_goal) < 0  # repulsion outweighs the attraction
-        weak = force < c[STUCK_RATIO] * attraction(c, d_goal)
-        stuck = (weak or pushed_back) and count > 0
-        if s[SIDE_NOW] == 0 and (danger >= c[TRIGGER_RISK] or stuck):
-            s[SIDE_NOW] = open_side(left, right, theta - heading)
-            s[START_DISTANCE], s[HOLD] = d_goal, heading
-        if (
-            s[SIDE_NOW] != 0
-            and d_goal < s[START_DISTANCE] - c[LEAVE_MARGIN]
-            and danger < c[RELEASE_RISK]
-            and clear(c, ir[b], layout[0, b], heading, theta)
-        ):
-            s[SIDE_NOW] = 0.0
+        front = normalised(nearest(ir[b], groups[FRONT, b]), ir_max[b], c[AVOID_RANGE])
+        nearer = normalised(np.minimum(left, right), ir_max[b], c[AVOID_RANGE])
+        danger = risk(layer, front, nearer)
+        switch_mode(
+            c, s, pose[b], goal[b], ir[b], layout[0, b], left, right, danger, theta, force, count
+        )
         if s[SIDE_NOW] != 0:
-            followed = normalised(c, right if s[SIDE_NOW] > 0 else left, ir_max[b])
-            v, theta = held_reference(c, s, layer, front, followed, heading, brake)
-        out[V, b], out[THETA, b], out[RISK, b], out[SIDE, b] = v, theta, danger, s[SIDE_NOW]
+            followed = normalised(right if s[SIDE_NOW] > 0 else left, ir_max[b], c[AVOID_RANGE])
+            v, theta = held_reference(c, s, layer, front, followed, pose[b, 2], brake)
+        out[V, b], out[THETA, b], out[FORCE, b], out[OBSTACLES, b] = v, theta, force, count
+        out[BRAKE, b], out[RISK, b], out[SIDE, b] = brake, danger, s[SIDE_NOW]
 
 
-@kernel
+@inline
+def switch_mode(
+    c: np.ndarray,
+    s: np.ndarray,
+    pose: np.ndarray,
+    goal: np.ndarray,
+    ir: np.ndarray,
+    angles: np.ndarray,
+    left: float,
+    right: float,
+    danger: float,
+    theta: float,
+    force: float,
+    count: int,
+) -> None:
+    """Begin avoiding, towards the more open side, when the risk is high or the APF is stuck
+    near an obstacle (its force weak, or pointing away from the goal); leave (axis
+    correction) once the risk is low, the goal nearer by leave_margin and the APF way clear."""
+    x, y, heading = pose[0], pose[1], pose[2]
+    d_goal = math.hypot(goal[0] - x, goal[1] - y)
+    to_goal = math.atan2(goal[1] - y, goal[0] - x)
+    pushed_back = math.cos(theta - to_goal) < 0  # repulsion outweighs the attraction
+    weak = force < c[STUCK_RATIO] * attraction(c, d_goal)
+    stuck = (weak or pushed_back) and count > 0
+    if s[SIDE_NOW] == 0 and (danger >= c[TRIGGER_RISK] or stuck):
+        s[SIDE_NOW] = open_side(left, right, theta - heading)
+        s[START_DISTANCE], s[HOLD] = d_goal, heading
+    if (
+        s[SIDE_NOW] != 0
+        and d_goal < s[START_DISTANCE] - c[LEAVE_MARGIN]
+        and danger < c[RELEASE_RISK]
+        and clear(c, ir, angles, heading, theta)
+    ):
+        s[SIDE_NOW] = 0.0
+
+
+@inline
 def held_reference(
     c: np.ndarray,
     s: np.ndarray,
@@ -197,14 +221,14 @@ def held_reference(
     return np.minimum(speed * c[V_MAX] * np.maximum(math.cos(lead), 0.0), brake), s[HOLD]
 
 
-@kernel
-def normalised(c: np.ndarray, distance: float, ir_max: float) -> float:
+@inline
+def normalised(distance: float, ir_max: float, avoid_range: float) -> float:
     """Distance over avoid_range, at most 1; a reading at the sensor's range (nothing seen)
     is 1 too, even when the sensor reaches less far than avoid_range."""
-    return 1.0 if distance >= ir_max else np.minimum(distance / c[AVOID_RANGE], 1.0)
+    return 1.0 if distance >= ir_max else np.minimum(distance / avoid_range, 1.0)
 
 
-@kernel
+@inline
 def open_side(left: float, right: float, towards_apf: float) -> float:
     """The more open side; on a tie the side the APF points to; on a tie again, left."""
     if abs(left - right) > TIE:
@@ -213,7 +237,7 @@ def open_side(left: float, right: float, towards_apf: float) -> float:
     return math.copysign(1.0, towards_apf) if abs(towards_apf) > TIE else 1.0
 
 
-@kernel
+@inline
 def clear(c: np.ndarray, ir: np.ndarray, angles: np.ndarray, heading: float, theta: float) -> bool:
     """No obstacle within avoid_range on the rays within 45 degrees of the APF heading, and
     the APF heading not behind the robot."""
