@@ -3,15 +3,15 @@
 The issue's case: PSO with 30 particles x 50 iterations, one episode seed (one rollout of
 B = 30 episodes per iteration), every tunable parameter of the `fuzzy` controller, planner
 `fapf`, default objective weights; target <= 10 s on the 2-core machine.  The plugins' methods
-are wrapped with timers (about 1 us per call, well under 1 % here) to show where the time goes:
-robot sensing and stepping, planner, controller, the rest of the loop (metrics, stall and end
-checks), plugin construction and reset, and the optimiser's ask/tell.  Then the same tuning
-again with its rollouts on a process pool (`fapf tune --executor pool`), which must find the
-same point, and once more with adaptive capping (`fapf tune --cap 1.5`): its best point is
-scored again without the cap, to show what the speed costs in the result.  Last, a few
-iterations of the robust tuning that made `studies/tuned/fapf_fc.toml` (four scenarios x two
-loads x two seeds, 16 particles): in this process and on the pool, where each scenario is one
-rollout and the longest goes first.
+are wrapped with timers (about 1 us per call: with compiled plugins a few % of a period, which
+the wall time includes) to show where the time goes: robot sensing, stepping and ground truth,
+planner, controller, the rest of the loop (metrics, stall and end checks), plugin construction
+and reset, and the optimiser's ask/tell.  Then the same tuning again with its rollouts on a
+process pool (`fapf tune --executor pool`), which must find the same point, and once more with
+adaptive capping (`fapf tune --cap 1.5`): its best point is scored again without the cap, to
+show what the speed costs in the result.  Last, a few iterations of the robust tuning that made
+`studies/tuned/fapf_fc.toml` (four scenarios x two loads x two seeds, 16 particles): in this
+process and on the pool, where each scenario is one rollout and the longest goes first.
 
     .venv/bin/python bench/bench_tune.py [--iterations 50] [--swarm 30] [--scenario ushape]
                                          [--workers 2] [--cap 1.5]
@@ -65,6 +65,7 @@ def instrumented(planner: str, controller: str, optimizer: str) -> Iterator[None
     targets = [
         (reg.get("robot", "sim"), "sense", "robot sense"),
         (reg.get("robot", "sim"), "act", "robot act"),
+        (reg.get("robot", "sim"), "truth", "robot truth"),
         (reg.get("planner", planner), "plan", "planner plan"),
         (reg.get("controller", controller), "control", "controller control"),
         (reg.get("optimizer", optimizer), "ask", "optimiser ask"),
@@ -173,7 +174,7 @@ def _report(args: argparse.Namespace, result: Any, wall: float) -> None:
     it = result.optimum.iterations
     steps = CALLS["controller control"]  # one call per loop period, for the whole batch
     loop = TIMES["rollout (run_episode)"]
-    parts = ["robot sense", "robot act", "planner plan", "controller control"]
+    parts = ["robot sense", "robot act", "robot truth", "planner plan", "controller control"]
     rest = loop - sum(TIMES[p] for p in parts)
     print(f"\n{platform.processor() or platform.machine()}, Python {platform.python_version()}")
     dims, n = len(result.optimum.x), args.swarm
