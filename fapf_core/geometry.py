@@ -81,6 +81,19 @@ def crosses(px: float, py: float, x1: float, y1: float, x2: float, y2: float) ->
     return (y1 > py) != (y2 > py) and px < x1 + (py - y1) * (x2 - x1) / (y2 - y1)
 
 
+@kernel
+def segment_distances(points: Array, segments: Array) -> Array:
+    """Distance (P, S) from each point (P, 2) to each segment (S, 4): x1, y1, x2, y2."""
+    out = np.empty((points.shape[0], segments.shape[0]))
+    for i in range(points.shape[0]):
+        px, py = points[i, 0], points[i, 1]
+        for j in range(segments.shape[0]):
+            x1, y1, x2, y2 = segments[j, 0], segments[j, 1], segments[j, 2], segments[j, 3]
+            dx, dy = nearest_offset(px, py, x1, y1, x2, y2)
+            out[i, j] = math.hypot(dx, dy)
+    return out
+
+
 def polygon_edges(polygon: Array) -> Array:
     """The edges (V, 4) of a closed polygon given by its vertices (V, 2) in order."""
     return np.hstack((polygon, np.roll(polygon, -1, axis=0)))

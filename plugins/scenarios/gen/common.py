@@ -99,7 +99,7 @@ class Layout:
         points = np.atleast_2d(points)
         out = np.full(len(points), np.inf)
         if len(self.walls):
-            gaps = segment_distances(points, self.walls[:, :4])[0] - self.walls[:, 4] / 2
+            gaps = segment_distances(points, self.walls[:, :4]) - self.walls[:, 4] / 2
             out = np.minimum(out, gaps.min(axis=1))
         if len(self.circles):
             gaps = np.linalg.norm(points[:, None] - self.circles[None, :, :2], axis=2)

@@ -48,7 +48,7 @@ def _clear_of_itself(centre: np.ndarray, spacing: float) -> bool:
     legs = np.hstack((centre[:-1], centre[1:]))
     for i in range(len(legs) - 2):
         samples = centre[i] + np.linspace(0, 1, 20)[:, None] * (centre[i + 1] - centre[i])
-        if segment_distances(samples, legs[i + 2 :])[0].min() < spacing:
+        if segment_distances(samples, legs[i + 2 :]).min() < spacing:
             return False
     return True
 

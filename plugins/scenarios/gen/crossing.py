@@ -75,7 +75,7 @@ def layout(rng: np.random.Generator, p: Params, footprint: float, margin: float)
         for _attempt in range(100):  # keep every path off the start and the goal
             mover, meet = _mover(rng, p, length, footprint + margin)
             path = mover.waypoints.reshape(1, 4)
-            gaps = segment_distances(np.array([start, goal]), path)[0]
+            gaps = segment_distances(np.array([start, goal]), path)
             if (gaps >= mover.radius + footprint + margin).all():
                 break
         else:
