@@ -29,7 +29,6 @@ import numpy as np
 from fapf_core.fuzzy.inference import Mamdani
 from fapf_core.fuzzy.partition import MISSING, Packed, partition_value
 from fapf_core.fuzzy.pd import centres_from_ratios, pd_flc
-from fapf_core.fuzzy.plots import plot_activations
 from fapf_core.interfaces import Command, Context, Controller, Observation, Reference
 from fapf_core.jit import kernel, wrap
 from fapf_core.mathutil import saturate_forward_first
@@ -161,6 +160,8 @@ class FuzzyController(Controller):
         self, trajectory: dict[str, Array], step: int, folder: str | Path, episode: int = 0
     ) -> list[Path]:
         """Rule-activation heatmaps of both FLCs at one step of a recorded episode."""
+        from fapf_core.fuzzy.plots import plot_activations  # matplotlib: only when drawing
+
         t = float(trajectory["t"][step, episode])
         paths = []
         for role, (e, de) in self.inputs_at(trajectory, step).items():
