@@ -144,8 +144,12 @@ class Overdriven(PIDController):
 
     name = "overdriven"
 
+    def reset(self, ctx: Context) -> None:
+        super().reset(ctx)
+        self.limit = ctx.spec.tau_max
+
     def control(self, ref: Reference, obs: Observation) -> Command:
-        return Command(np.tile(2 * self.ctx.spec.tau_max[:, None], 2), "torque")
+        return Command(np.tile(2 * self.limit[:, None], 2), "torque")
 
 
 class ClampsTheReference(PIDController):
