@@ -163,7 +163,8 @@ def sigkill_rows(tmp: Path, rounds: int, rng: np.random.Generator) -> list[Row]:
         done.append(trials)
         totals += compare(table, reference)
         stray += tmp_files
-    tried = f"{rounds} rounds, killed after {min(done)}–{max(done)} of {TRIALS} trials committed"
+    midway = sum(0 < d < TRIALS for d in done)
+    tried = f"{rounds} rounds ({midway} killed midway: 1–{TRIALS - 1} of {TRIALS} trials committed)"
     lost, duplicated, changed = totals
     result = (
         f"{lost} trials lost, {duplicated} duplicated, {changed} changed; {stray} `.tmp-*` left"
