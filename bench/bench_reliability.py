@@ -107,19 +107,27 @@ def start(path: Path) -> subprocess.Popen:
     return subprocess.Popen(study_run(path), start_new_session=True, stdout=out, stderr=out)
 
 
-def run_whole(path: Path) -> float:
-    """Run (or resume) the study to its end; the wall time."""
-    began = time.perf_counter()
+def run_whole(path: Path) -> None:
+    """Run (or resume) the study to its end."""
     done = subprocess.run(study_run(path), capture_output=True, text=True)
     if done.returncode != 0:
         raise RuntimeError(f"{path}: exit {done.returncode}\n{done.stderr[-2000:]}")
-    return time.perf_counter() - began
+
+
+def parts(path: Path) -> list[Path]:
+    """The committed part files of the study's trial table."""
+    return sorted((path.parent / "results" / "mini" / "trials").glob("part-*.parquet"))
+
+
+def commit_gap(path: Path) -> float:
+    """The mean time between two commits of the finished study's trial parts."""
+    times = [part.stat().st_mtime for part in parts(path)]
+    return (max(times) - min(times)) / (len(times) - 1)
 
 
 def committed(path: Path) -> pd.DataFrame:
     """Every committed trial row, duplicates kept (`fapf_core.load_study` drops them)."""
-    parts = sorted((path.parent / "results" / "mini" / "trials").glob("part-*.parquet"))
-    tables = [pq.read_table(part).to_pandas() for part in parts]
+    tables = [pq.read_table(part).to_pandas() for part in parts(path)]
     return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame({"trial_id": []})
 
 
@@ -138,11 +146,13 @@ def compare(table: pd.DataFrame, reference: pd.DataFrame) -> np.ndarray:
     return np.array([lost, duplicated, len(changed)])
 
 
-def kill_round(folder: Path, delay: float) -> tuple[int, pd.DataFrame, int]:
-    """SIGKILL the study's whole process group `delay` s after its start, then resume it: the
-    trials committed at the kill, and the resumed folder's rows and stray `.tmp-*` files."""
+def kill_round(folder: Path, after: int, delay: float) -> tuple[int, pd.DataFrame, int]:
+    """SIGKILL the study's whole process group `delay` s after its `after`-th commit, then
+    resume it: the trials committed at the kill, the resumed rows and stray `.tmp-*` files."""
     path = write_study(folder)
     proc = start(path)
+    while len(parts(path)) < after and proc.poll() is None:
+        time.sleep(0.01)
     time.sleep(delay)
     with contextlib.suppress(ProcessLookupError):  # it may have finished
         os.killpg(proc.pid, signal.SIGKILL)
@@ -153,13 +163,17 @@ def kill_round(folder: Path, delay: float) -> tuple[int, pd.DataFrame, int]:
 
 
 def sigkill_rows(tmp: Path, rounds: int, rng: np.random.Generator) -> list[Row]:
-    """Kills at moments drawn uniformly over an uninterrupted run's wall time."""
+    """Kills after a random number of commits (0 to 15) and a random part of the mean time
+    between two commits of an uninterrupted run."""
     reference_path = write_study(tmp / "reference")
-    window = run_whole(reference_path)
+    run_whole(reference_path)
+    gap = commit_gap(reference_path)
     reference = committed(reference_path)
     done, totals, stray = [], np.zeros(3, int), 0
     for i in range(rounds):
-        trials, table, tmp_files = kill_round(tmp / f"kill-{i}", rng.uniform(0, window))
+        trials, table, tmp_files = kill_round(
+            tmp / f"kill-{i}", int(rng.integers(TRIALS)), rng.uniform(0, gap)
+        )
         done.append(trials)
         totals += compare(table, reference)
         stray += tmp_files
