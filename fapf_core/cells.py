@@ -3,10 +3,10 @@
 Each cell lists the shapes whose bounding box, widened by a margin, touches it (compressed
 rows: `starts` (C + 1,) into `entries`).  A ray walks the cells it crosses, nearest first, and
 stops after the cell that holds its first hit; a distance query widens a ring of cells around
-the point until the best distance found is no farther than the ring's edge.  Each query runs
-over a whole batch of points in one call.  Both return what
+the point until the best distance found is no farther than the ring's edge.  Both return what
 testing every segment returns, bit for bit: a shape's crossing or nearest point lies in a cell
-that lists it, and the margin (far above rounding) covers points on the cells' borders.
+that lists it, and the margin (far above rounding) covers points on the cells' borders.  Each
+query runs over a whole batch of points in one call.
 """
 
 from __future__ import annotations
@@ -61,16 +61,12 @@ def assign(
     widened by `margin`."""
     ranges = np.empty((boxes.shape[0], 4), np.int64)
     counts = np.zeros(nx * ny + 1, np.int64)
-    for k in range(boxes.shape[0]):
-        i0, i1 = (
-            cell_of(boxes[k, 0] - margin, x0, size, nx),
-            cell_of(boxes[k, 2] + margin, x0, size, nx),
-        )
-        j0, j1 = (
-            cell_of(boxes[k, 1] - margin, y0, size, ny),
-            cell_of(boxes[k, 3] + margin, y0, size, ny),
-        )
-        ranges[k] = i0, i1, j0, j1
+    for k in range(boxes.shape[0]):  # the columns i0..i1 and rows j0..j1 each box touches
+        ranges[k, 0] = cell_of(boxes[k, 0] - margin, x0, size, nx)
+        ranges[k, 1] = cell_of(boxes[k, 2] + margin, x0, size, nx)
+        ranges[k, 2] = cell_of(boxes[k, 1] - margin, y0, size, ny)
+        ranges[k, 3] = cell_of(boxes[k, 3] + margin, y0, size, ny)
+        i0, i1, j0, j1 = ranges[k]
         for j in range(j0, j1 + 1):
             for i in range(i0, i1 + 1):
                 counts[j * nx + i + 1] += 1

@@ -106,6 +106,17 @@ class World:
         (B,), negative inside an obstacle.  Circles whose surface lies beyond max_range ((B,)
         or scalar) are not cast (their rays may read inf)."""
         origin, cos, sin = (np.ascontiguousarray(a, dtype=float) for a in (origin, cos, sin))
+        rays = cos.shape
+        if (
+            origin.shape[1:] != (2,)
+            or len(rays) != 2
+            or sin.shape != rays
+            or rays[0] != len(origin)
+        ):
+            raise ValueError(
+                "World.scan: need origin (B, 2) and cos, sin (B, K); got "
+                f"{origin.shape}, {cos.shape}, {sin.shape}"
+            )
         limit = np.full(len(origin), max_range, dtype=float)
         ranges, clearance = np.empty(cos.shape), np.empty(len(origin))
         kernels.scan_world(*self.packed, float(t), origin, cos, sin, limit, ranges, clearance)
@@ -115,6 +126,8 @@ class World:
         """Per obstacle (circles, moving circles, then each wall and polygon), the distance
         (B, G) and the nearest point (B, G, 2) from each point (B, 2)."""
         points = np.ascontiguousarray(points, dtype=float)
+        if points.ndim != 2 or points.shape[1] != 2:
+            raise ValueError(f"World.nearest_obstacles: need points (B, 2), got {points.shape}")
         count = len(self.circles) + len(self.movers) + len(self.segment_groups)
         dist, near = np.empty((len(points), count)), np.empty((len(points), count, 2))
         kernels.nearest_obstacles(*self.packed, points, float(t), dist, near)

@@ -71,6 +71,16 @@ def test_batched_scan_equals_one_at_a_time():
         assert np.array_equal(batch[0][b], one[0][0]) and batch[1][b] == one[1][0]
 
 
+def test_queries_refuse_arrays_of_the_wrong_shape():
+    world = world_of()
+    with pytest.raises(
+        ValueError, match=r"need origin \(B, 2\) and cos, sin \(B, K\); got \(3, 2\), \(2, 5\)"
+    ):
+        world.scan(np.zeros((3, 2)), np.zeros((2, 5)), np.zeros((2, 5)), 0.0)
+    with pytest.raises(ValueError, match=r"need points \(B, 2\), got \(3,\)"):
+        world.nearest_obstacles(np.zeros(3), 0.0)
+
+
 def test_world_clearance_and_nearest_point_per_obstacle():
     world = world_of(
         circles=[{"center": [3, 0], "radius": 1}],

@@ -3,8 +3,9 @@
 Dynamic model (paper-notes 5.2): x = [v, omega, theta], u = [u_r, u_l] wheel torques,
 y = [v, theta], discretised exactly (zero-order hold, in closed form: the speed and turning
 channels are decoupled first-order lags); the position follows the exact arc of the step's mean
-speed.  Kinematic model: commands are wheel speeds.  Planners
-and controllers see only the encoder odometry; the true pose is kept for metrics.
+speed.  Kinematic model: commands are wheel speeds.  Planners and controllers see only the
+encoder odometry; the true pose is kept for metrics.  Each period runs as one compiled call
+per method for the whole batch (sim_kernels.py).
 """
 
 from __future__ import annotations
@@ -158,14 +159,10 @@ class SimRobot(Robot):
         self.ir_angles.flags.writeable = False  # shared by every observation
         self.ir_groups = ray_groups(self.ir_angles)
         self.x = np.zeros((n, kernels.RANGES + self.ir_angles.shape[1]))
-        self.pose, self.xu = (
-            self.x[:, kernels.POSE : kernels.POSE + 3],
-            self.x[:, kernels.XU : kernels.XU + 5],
-        )
-        self.state, self.applied = self.xu[:, :3], self.xu[:, 3:]
-        self.counts = self.x[:, kernels.COUNTS : kernels.COUNTS + 2]
-        self.odom = self.x[:, kernels.ODOM : kernels.ODOM + 3]
-        self.measured = self.x[:, kernels.MEASURED : kernels.MEASURED + 2]
+        self.pose, self.odom = self._columns(kernels.POSE, 3), self._columns(kernels.ODOM, 3)
+        self.state, self.applied = self._columns(kernels.XU, 3), self._columns(kernels.XU + 3, 2)
+        self.counts = self._columns(kernels.COUNTS, 2)
+        self.measured = self._columns(kernels.MEASURED, 2)
         self.pose[:] = self.odom[:] = np.asarray(scenario.start.pose, float)
         self.state[:, 2] = self.pose[:, 2]
         self.spec = RobotSpec(
@@ -180,6 +177,10 @@ class SimRobot(Robot):
         self.consts = self._constants(p)
         kernels.scan(self.x, self.consts, self.t, *self.world.packed)
         return Context(world=self.world, spec=self.spec, dt=dt, batch=n)
+
+    def _columns(self, start: int, width: int) -> np.ndarray:
+        """A view of `width` columns of the state block from `start`."""
+        return self.x[:, start : start + width]
 
     def _constants(self, p: Any) -> np.ndarray:
         """Per-episode constants of the step, (B, C) in the column order of sim_kernels."""

@@ -3,8 +3,9 @@
 Each episode is one row of two blocks: its state (B, RANGES + K), advanced by `act`, and its
 constants (B, IR_COS + 2 K), packed at reset (sim.py); both are read by column below.  `act`
 applies a command for one period (dynamics or kinematics, exact arc, encoders, odometry,
-velocity filter) and scans the world at the new pose; `sense` turns the scan into IR readings
-(noise, footprint, clipping) and copies out the odometry and the goal.
+velocity filter) and scans the world at the new pose and time, noting where the goal is;
+`sense` turns the scan into IR readings (noise, footprint, clipping) and copies out the
+odometry and the goal; `truth` copies out the true pose and the footprint's clearance.
 """
 
 from __future__ import annotations
