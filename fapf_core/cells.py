@@ -171,7 +171,7 @@ def nearest(points: Array, segments: Array, cells: Cells, distance: Array) -> No
                             x2, y2 = segments[e, 2], segments[e, 3]
                             dx, dy = nearest_offset(px, py, x1, y1, x2, y2)
                             if dx * dx + dy * dy <= best * best * WIDER:  # may be nearer
-                                best = min(best, math.hypot(dx, dy))
+                                best = min(best, np.hypot(dx, dy))
                     i += step
             # what is not yet tested lies in cells beyond the inner borders of the block
             bound = math.inf

@@ -5,7 +5,8 @@ Compiled functions of numbers only (fapf_core.jit), which the world's queries (w
 cells.py) call per ray and per shape: a call that passes arrays costs reference counting, one
 of scalars costs nothing once inlined.  A circle is (x, y, r), a segment (x1, y1, x2, y2);
 polygons, walls and grid cells are reduced to their boundary segments.  Rays are unit
-directions (c, s).
+directions (c, s).  Distances use np.hypot: numba's math.hypot is the C library's, as numpy's
+is, but CPython's (run with NUMBA_DISABLE_JIT) rounds differently.
 """
 
 from __future__ import annotations

@@ -257,7 +257,7 @@ def nearest_obstacles(
         px, py = points[b, 0], points[b, 1]
         for c in range(n):
             dx, dy, r = px - circles[c, 0], py - circles[c, 1], circles[c, 2]
-            norm = math.hypot(dx, dy)
+            norm = np.hypot(dx, dy)
             scale = max(norm, 1e-12)
             dist[b, c] = norm - r
             near[b, c, 0] = circles[c, 0] + dx / scale * r
@@ -272,7 +272,7 @@ def nearest_obstacles(
                     w.segments[e, 3],
                 )
                 x, y = nearest_point(px, py, x1, y1, x2, y2)
-                d = math.hypot(px - x, py - y)
+                d = np.hypot(px - x, py - y)
                 if d < best or e == w.groups[g, 0]:  # the first nearest, as argmin
                     best, bx, by = d, x, y
             dist[b, n + g], near[b, n + g, 0], near[b, n + g, 1] = best, bx, by
