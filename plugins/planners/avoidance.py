@@ -30,6 +30,7 @@ Array = np.ndarray
 RISK, TURN, SPEED = range(3)  # the systems, in the order of their tables
 TABLES = 5  # arrays of a PartitionCentroid's packed tables
 Systems = tuple[Packed, Packed, Packed]  # the risk, turn and speed systems' tables
+Tables = tuple[Array, Array]  # their pack: floats, integers (`pack`)
 
 DISTANCE = ("Near", "Medium", "Far")
 
@@ -128,12 +129,12 @@ class Avoidance:
     def _outputs(self, front: Array, side: Array) -> Array:
         x0, x1 = np.broadcast_arrays(np.asarray(front, float), np.asarray(side, float))
         out = np.empty((3, x0.size))
-        _evaluate(self.tables, x0.ravel(), x1.ravel(), out)
+        _evaluate(*self.tables, x0.ravel(), x1.ravel(), out)
         return out.reshape(3, *x0.shape)
 
 
 @functools.cache
-def avoidance_tables() -> Array:
+def avoidance_tables() -> Tables:
     """The packed tables of the avoidance systems, built once per process (they are fixed)."""
     return Avoidance().tables
 
@@ -146,35 +147,43 @@ def _partition_tables(system: Mamdani) -> Packed:
     return partition.packed
 
 
-def pack(systems: list[Packed]) -> Array:
-    """The tables of several partition systems in one flat array, one kernel argument: a header
-    of (start, rows, columns) per table, then the tables; `systems` reads them back."""
-    arrays = [np.atleast_2d(a).astype(float) for packed in systems for a in packed]
-    header = 3 * len(arrays)
-    starts = header + np.cumsum([0] + [a.size for a in arrays[:-1]])
-    shapes = [(start, *a.shape) for start, a in zip(starts, arrays, strict=True)]
-    return np.concatenate([np.ravel(shapes).astype(float), *(a.ravel() for a in arrays)])
+def pack(systems: list[Packed]) -> Tables:
+    """The tables of several partition systems in two flat arrays (floats and integers), two
+    kernel arguments instead of five per system: the integers begin with a header of (start,
+    rows, columns) per table, each table in the array of its kind; `systems` reads them back."""
+    arrays = [np.atleast_2d(a) for packed in systems for a in packed]
+    floats: list[Array] = []
+    ints: list[Array] = [np.zeros(3 * len(arrays), dtype=np.int64)]
+    for i, a in enumerate(arrays):
+        parts = ints if a.dtype.kind == "i" else floats
+        ints[0][3 * i : 3 * i + 3] = (sum(x.size for x in parts), *a.shape)
+        parts.append(a.ravel())
+    return np.concatenate(floats).astype(float), np.concatenate(ints).astype(np.int64)
 
 
 @inline
-def _table(tables: Array, i: int) -> Array:
-    """Table i of a packed array, as the 2-D view it was."""
-    start, rows, cols = int(tables[3 * i]), int(tables[3 * i + 1]), int(tables[3 * i + 2])
-    return tables[start : start + rows * cols].reshape(rows, cols)
+def _view(flat: Array, header: Array, i: int) -> Array:
+    """Table i of a pack, in its flat array, as the 2-D array it was."""
+    start, rows, cols = header[3 * i], header[3 * i + 1], header[3 * i + 2]
+    return flat[start : start + rows * cols].reshape(rows, cols)
 
 
 @inline
-def systems(tables: Array) -> Systems:
-    """The systems' partition tables (each a PartitionCentroid.packed) from a packed array:
+def systems(tables: Tables) -> Systems:
+    """The systems' partition tables (each a PartitionCentroid.packed) from their pack:
     read once per kernel call, not per item."""
     return _packed(tables, RISK), _packed(tables, TURN), _packed(tables, SPEED)
 
 
 @inline
-def _packed(tables: Array, s: int) -> Packed:
+def _packed(tables: Tables, s: int) -> Packed:
+    """System s's tables, of the kinds of PartitionCentroid.packed: consts (a row), first,
+    cells, level_first, levels."""
+    floats, ints = tables
     i = TABLES * s
-    consts, start, cells = _table(tables, i)[0], _table(tables, i + 1), _table(tables, i + 2)
-    return consts, start, cells, _table(tables, i + 3), _table(tables, i + 4)
+    consts = _view(floats, ints, i)[0]
+    first, cells = _view(ints, ints, i + 1), _view(floats, ints, i + 2)
+    return consts, first, cells, _view(ints, ints, i + 3), _view(floats, ints, i + 4)
 
 
 @inline
@@ -198,9 +207,9 @@ def follow(systems: Systems, front: float, followed: float) -> tuple[float, floa
 
 
 @kernel
-def _evaluate(tables: Array, front: Array, side: Array, out: Array) -> None:
+def _evaluate(floats: Array, ints: Array, front: Array, side: Array, out: Array) -> None:
     """risk, turn and speed (3, B) of every item, each on (front, side)."""
-    layer = systems(tables)
+    layer = systems((floats, ints))
     for b in range(len(front)):
         out[RISK, b] = risk(layer, front[b], side[b])
         out[TURN, b], out[SPEED, b] = follow(layer, front[b], side[b])

@@ -126,7 +126,7 @@ class FAPF(ModifiedAPF):
 
     def plan(self, obs: Observation) -> Reference:
         out = np.empty((SIDE + 1, len(obs.ir)))
-        fapf_kernel(self.config, self.state, self.tables, *self.inputs(obs), out)
+        fapf_kernel(self.config, self.state, *self.tables, *self.inputs(obs), out)
         extras = {key: out[row] for key, row in EXTRAS.items()}
         return Reference(out[V], out[THETA], extras)
 
@@ -135,7 +135,8 @@ class FAPF(ModifiedAPF):
 def fapf_kernel(
     config: np.ndarray,
     state: np.ndarray,
-    tables: np.ndarray,
+    floats: np.ndarray,
+    ints: np.ndarray,
     pose: np.ndarray,
     goal: np.ndarray,
     ir: np.ndarray,
@@ -148,7 +149,7 @@ def fapf_kernel(
 ) -> None:
     """One period of the FAPF for the batch: reference rows into out, the modes in state."""
     points = obstacle_points(config, pose, ir, layout, ir_max, dist, near)
-    layer = systems(tables)
+    layer = systems((floats, ints))  # the avoidance systems' tables (avoidance.pack)
     for b in range(len(ir)):
         c, s = config[b], state[b]
         v, theta, force, count, brake = apf_episode(b, config, pose, goal, ir, groups, points)
