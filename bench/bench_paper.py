@@ -26,7 +26,8 @@ STUDIES = Path(__file__).resolve().parents[1] / "studies"
 
 
 def run(file: Path, out: Path, executor: str, workers: int) -> tuple[float, float, Study]:
-    """(seconds tuning, seconds running the trials, the study) of a study run from scratch."""
+    """(seconds tuning, seconds running the trials, the study) of a study run from scratch;
+    every trial must succeed in running (reaching the goal or not)."""
     checked = load_study(file, out=out, tuning="skip")
     with make_executor(checked, executor, workers, None) as runner:
         start = time.perf_counter()
@@ -34,7 +35,7 @@ def run(file: Path, out: Path, executor: str, workers: int) -> tuple[float, floa
         tuned = time.perf_counter()
         summary = run_study(study, out=out, executor=runner, progress=False)
         done = time.perf_counter()
-    assert summary.ran == 360 and not summary.failed, summary
+    assert summary.ran == len(study.trials) and not summary.failed, summary
     return tuned - start, done - tuned, study
 
 
