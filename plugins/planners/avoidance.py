@@ -25,6 +25,7 @@ from fapf_core.fuzzy.partition import Packed, partition_value
 from fapf_core.fuzzy.rules import RuleBase
 from fapf_core.fuzzy.variables import Variable
 from fapf_core.jit import inline, kernel
+from fapf_core.mathutil import clip
 
 Array = np.ndarray
 RISK, TURN, SPEED = range(3)  # the systems, in the order of their tables
@@ -184,12 +185,6 @@ def _packed(tables: Tables, s: int) -> Packed:
     consts = _view(floats, ints, i)[0]
     first, cells = _view(ints, ints, i + 1), _view(floats, ints, i + 2)
     return consts, first, cells, _view(ints, ints, i + 3), _view(floats, ints, i + 4)
-
-
-@inline
-def clip(x: float, lo: float, hi: float) -> float:
-    """np.clip of one number."""
-    return np.minimum(np.maximum(x, lo), hi)
 
 
 @inline

@@ -29,6 +29,7 @@ import numpy as np
 
 from fapf_core.interfaces import Context, Observation, Reference
 from fapf_core.jit import inline, kernel, wrap
+from fapf_core.mathutil import clip
 from fapf_core.params import param
 
 from .apf import (
@@ -217,7 +218,7 @@ def held_reference(
     degrees ahead of the robot) as a yaw rate; the fuzzy speed, slowed while the heading lags."""
     turn, speed = follow(layer, front, followed)
     step = s[SIDE_NOW] * turn * c[TURN_RATE] * c[DT]
-    lead = np.minimum(np.maximum(wrap(s[HOLD] + step - heading), -np.pi / 2), np.pi / 2)
+    lead = clip(wrap(s[HOLD] + step - heading), -np.pi / 2, np.pi / 2)
     s[HOLD] = wrap(heading + lead)
     return np.minimum(speed * c[V_MAX] * np.maximum(math.cos(lead), 0.0), brake), s[HOLD]
 
