@@ -266,7 +266,8 @@ def _scenarios_problems(found: Any, spec: str) -> list[str]:
         for what, point in (("start", start), ("goal", goal)):
             if not (x0 <= point[0] <= x1 and y0 <= point[1] <= y1):
                 problems.append(f"{call}: {label} has its {what} {show(point)} outside its bounds")
-        if World.from_scenario(sc).clearance(start[None], 0.0)[0] <= 0:
+        no_rays = np.zeros((1, 0))
+        if World.from_scenario(sc).scan(start[None], no_rays, no_rays, 0.0)[1][0] <= 0:
             problems.append(f"{call}: {label} starts inside an obstacle at {show(start)}")
     return problems
 

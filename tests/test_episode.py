@@ -129,10 +129,11 @@ def test_braking_limit_stops_a_heavy_robot_short_of_a_wall():
 
 def test_a_non_finite_reference_ends_the_episode_as_invalid_with_a_warning():
     """A NaN from a planner used to run on as a NaN pose and end as an 'ok' timeout."""
+    from fapf_plugins.planners.apf import ModifiedAPF
+
     from fapf_core.build import make
     from fapf_core.episode import LoopSettings, run_episode
     from fapf_core.scenario import load_scenario
-    from fapf_plugins.planners.apf import ModifiedAPF
 
     class Broken(ModifiedAPF):
         name = "broken"
