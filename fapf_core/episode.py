@@ -140,14 +140,15 @@ def _bookkeeping(
             continue
         ends[ERROR_X, b] = odometry[b, 0] - acc[metrics.X, b]
         ends[ERROR_Y, b] = odometry[b, 1] - acc[metrics.Y, b]
+        finite = math.isfinite(ref_v[b]) and math.isfinite(ref_theta[b])
+        if not (finite and math.isfinite(command[b, 0]) and math.isfinite(command[b, 1])):
+            ends[REASON, b], ends[END_STEP, b] = INVALID, step - 1  # this period did not count
+            continue
         metrics.accumulate(acc, b, pose, collided, clearance, odometry, velocity, ref_v, ref_theta)
         x, y = pose[b, 0], pose[b, 1]
         d_goal = math.hypot(x - goal[0], y - goal[1])
         stuck = stall.stalled(headway, b, t, x, y, d_goal, progress, radius, window)
-        finite = math.isfinite(ref_v[b]) and math.isfinite(ref_theta[b])
-        if not (finite and math.isfinite(command[b, 0]) and math.isfinite(command[b, 1])):
-            ends[REASON, b] = INVALID
-        elif d_goal <= tolerance:
+        if d_goal <= tolerance:
             ends[REASON, b] = GOAL
         elif collided[b]:
             ends[REASON, b] = COLLISION

@@ -154,4 +154,5 @@ def test_a_non_finite_reference_ends_the_episode_as_invalid_with_a_warning():
             LoopSettings(max_time=5.0),
         )
     assert list(result.metrics["reason"]) == ["timeout", "invalid"]
-    assert result.end_step[1] == 21 and np.isfinite(result.metrics["distance"]).all()
+    assert result.end_step[1] == 20  # the periods before the first NaN (t = 1 s) count
+    assert np.isfinite(result.metrics["distance"]).all()
