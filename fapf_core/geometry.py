@@ -12,6 +12,7 @@ is, but CPython's (run with NUMBA_DISABLE_JIT) rounds differently.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -82,6 +83,13 @@ def crosses(px: float, py: float, x1: float, y1: float, x2: float, y2: float) ->
     return (y1 > py) != (y2 > py) and px < x1 + (py - y1) * (x2 - x1) / (y2 - y1)
 
 
-def polygon_edges(polygon: Array) -> Array:
-    """The edges (V, 4) of a closed polygon given by its vertices (V, 2) in order."""
-    return np.hstack((polygon, np.roll(polygon, -1, axis=0)))
+def polygon_edges(polygons: Sequence[Array]) -> Array:
+    """The edges (E, 4) of closed polygons, each given by its vertices (V, 2) in order: polygon
+    after polygon, from each vertex to the next (from the last to the first)."""
+    if len(polygons) == 0:
+        return np.zeros((0, 4))
+    vertices = np.concatenate(polygons)
+    ends = np.cumsum([len(p) for p in polygons])
+    following = np.arange(1, len(vertices) + 1)
+    following[ends - 1] = np.concatenate(([0], ends[:-1]))
+    return np.hstack((vertices, vertices[following]))

@@ -58,9 +58,11 @@ class World:
                 polygons.append(rect)
         if sc.grid is not None:
             polygons.extend(grid_boxes(sc.grid))
+        first = len(segments)
         for poly in polygons:
-            groups.append(list(range(len(segments), len(segments) + len(poly))))
-            segments.extend(polygon_edges(poly).tolist())
+            groups.append(list(range(first, first + len(poly))))
+            first += len(poly)
+        walls = np.asarray(segments, float).reshape(-1, 4)
         width = max((len(g) for g in groups), default=0)
         padded = np.full((len(groups), width), -1, dtype=int)
         for i, g in enumerate(groups):
@@ -79,7 +81,7 @@ class World:
         return cls(
             bounds=bounds,
             circles=np.asarray([[*c.center, c.radius] for c in sc.circles], float).reshape(-1, 3),
-            segments=np.asarray(segments, float).reshape(-1, 4),
+            segments=np.vstack((walls, polygon_edges(polygons))),
             polygons=polygons,
             segment_groups=padded,
             movers=movers,

@@ -55,8 +55,12 @@ def pack(world: World) -> tuple[Array, Array]:
     tracks = [np.column_stack((p.times, p.points)) for p in paths]
     groups = world.segment_groups
     group_rows = np.column_stack((groups[:, :1], (groups >= 0).sum(axis=1)))
-    boxes = np.array([[*p.min(axis=0), *p.max(axis=0)] for p in world.polygons]).reshape(-1, 4)
     seg = world.segments
+    polygon_firsts = group_rows[len(groups) - len(world.polygons) :, 0]  # their edges follow on
+    boxes = np.zeros((0, 4))
+    if len(polygon_firsts):  # the bounding boxes of their vertices, the edges' starts
+        lo = np.minimum.reduceat(seg[:, :2], polygon_firsts)
+        boxes = np.hstack((lo, np.maximum.reduceat(seg[:, :2], polygon_firsts)))
     seg_boxes = np.hstack((np.minimum(seg[:, :2], seg[:, 2:]), np.maximum(seg[:, :2], seg[:, 2:])))
     grid = cellgrid.layout(seg_boxes)  # the polygons are listed on the segments' grid
     seg_starts, seg_entries = cellgrid.assign(seg_boxes, *grid)
