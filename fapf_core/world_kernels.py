@@ -54,13 +54,9 @@ def pack(world: World) -> tuple[Array, Array]:
         paths.append(world.goal_path)
     tracks = [np.column_stack((p.times, p.points)) for p in paths]
     groups = world.segment_groups
-    group_rows = np.column_stack((groups[:, :1], (groups >= 0).sum(axis=1)))
+    group_rows = np.column_stack((groups[:, :1], (groups >= 0).sum(axis=1)))  # first, count
     seg = world.segments
-    polygon_firsts = group_rows[len(groups) - len(world.polygons) :, 0]  # their edges follow on
-    boxes = np.zeros((0, 4))
-    if len(polygon_firsts):  # the bounding boxes of their vertices, the edges' starts
-        lo = np.minimum.reduceat(seg[:, :2], polygon_firsts)
-        boxes = np.hstack((lo, np.maximum.reduceat(seg[:, :2], polygon_firsts)))
+    boxes = _polygon_boxes(seg, group_rows[len(groups) - len(world.polygons) :, 0])
     seg_boxes = np.hstack((np.minimum(seg[:, :2], seg[:, 2:]), np.maximum(seg[:, :2], seg[:, 2:])))
     grid = cellgrid.layout(seg_boxes)  # the polygons are listed on the segments' grid
     seg_starts, seg_entries = cellgrid.assign(seg_boxes, *grid)
@@ -76,6 +72,15 @@ def pack(world: World) -> tuple[Array, Array]:
         np.concatenate([np.ravel(np.asarray(a, dtype=float)) for a in reals]),
         np.concatenate([np.ravel(np.asarray(a, dtype=np.int64)) for a in ints]),
     )
+
+
+def _polygon_boxes(segments: Array, firsts: Array) -> Array:
+    """Bounding boxes (P, 4) of the polygons whose edges run from `firsts` (P,), one polygon
+    after the other to the last segment: the boxes of the edges' start points (the vertices)."""
+    if len(firsts) == 0:
+        return np.zeros((0, 4))
+    starts = segments[:, :2]
+    return np.hstack((np.minimum.reduceat(starts, firsts), np.maximum.reduceat(starts, firsts)))
 
 
 @kernel
@@ -178,7 +183,7 @@ def _cast_circles(
 @kernel
 def _negative_inside(w: Packed, points: Array, clearance: Array) -> None:
     """Make the clearance (B,) of points inside a polygon negative."""
-    cells, first_polygon = w.polygon_cells, w.groups.shape[0] - w.polygons
+    cells, seg, first_polygon = w.polygon_cells, w.segments, w.groups.shape[0] - w.polygons
     for b in range(points.shape[0]):
         px, py = points[b, 0], points[b, 1]
         cell = cellgrid.cell_at(px, py, cells.x0, cells.y0, cells.size, cells.nx, cells.ny)
@@ -191,13 +196,7 @@ def _negative_inside(w: Packed, points: Array, clearance: Array) -> None:
             first, count = w.groups[first_polygon + p, 0], w.groups[first_polygon + p, 1]
             odd = False
             for e in range(first, first + count):
-                x1, y1, x2, y2 = (
-                    w.segments[e, 0],
-                    w.segments[e, 1],
-                    w.segments[e, 2],
-                    w.segments[e, 3],
-                )
-                odd ^= crosses(px, py, x1, y1, x2, y2)
+                odd ^= crosses(px, py, seg[e, 0], seg[e, 1], seg[e, 2], seg[e, 3])
             if odd:
                 clearance[b] = -abs(clearance[b])
                 break
@@ -255,7 +254,7 @@ def nearest_obstacles(
 ) -> None:
     """Per obstacle, the distance (B, G) and nearest point (B, G, 2) from points (B, 2)."""
     w = unpack(values, index)
-    circles = circles_at(w, t)
+    circles, seg = circles_at(w, t), w.segments
     n = circles.shape[0]
     for b in range(points.shape[0]):
         px, py = points[b, 0], points[b, 1]
@@ -269,13 +268,7 @@ def nearest_obstacles(
         for g in range(w.groups.shape[0]):
             best, bx, by = math.inf, 0.0, 0.0
             for e in range(w.groups[g, 0], w.groups[g, 0] + w.groups[g, 1]):
-                x1, y1, x2, y2 = (
-                    w.segments[e, 0],
-                    w.segments[e, 1],
-                    w.segments[e, 2],
-                    w.segments[e, 3],
-                )
-                x, y = nearest_point(px, py, x1, y1, x2, y2)
+                x, y = nearest_point(px, py, seg[e, 0], seg[e, 1], seg[e, 2], seg[e, 3])
                 d = np.hypot(px - x, py - y)
                 if d < best or e == w.groups[g, 0]:  # the first nearest, as argmin
                     best, bx, by = d, x, y
