@@ -1,7 +1,8 @@
 """Time of the simulated robot's sense() and act() per control period, B = 1 and B = 256.
 
 Worlds: the closed-loop benchmark's field (5 IR rays, 20 circles, bench_loop.py) and a BARN
-field (a 30 x 30 occupancy grid, 9 rays; its grid ships with the tests).  The robots follow a
+field (a 30 x 30 occupancy grid, 9 rays with noise, the goldens' BARN robot; its grid ships
+with the tests).  The robots follow a
 speed and turn-rate reference through a small proportional law (not timed), so they keep
 moving among the obstacles; their commands are recorded once and replayed while timing.
 Prints Markdown.  Run: python bench/bench_robot.py
@@ -25,6 +26,7 @@ BARN_ROBOT = {
     "footprint_radius": 0.2,
     "v_max": 0.5,
     "ir_range": 1.5,
+    "ir_noise_std": 0.02,
     "ir_angles": [k * 0.39269908169872414 for k in (0, -1, -2, -3, -4, 1, 2, 3, 4)],
 }
 
@@ -75,7 +77,7 @@ def time_robot(sc, params: dict, batch: int, v: float, turn: float) -> tuple[flo
 def main() -> None:
     worlds = [
         ("bench field (5 rays, 20 circles)", bench_scenario(), {}, 0.4, 0.2),
-        ("BARN field 3 (9 rays, 320 segments)", barn_scenario(), BARN_ROBOT, 0.3, 0.6),
+        ("BARN field 3 (9 noisy rays, 320 segments)", barn_scenario(), BARN_ROBOT, 0.3, 0.6),
     ]
     print("| world | B | sense, us | act, us | sense + act per robot, us |")
     print("|---|---:|---:|---:|---:|")
