@@ -12,6 +12,7 @@ is, but CPython's (run with NUMBA_DISABLE_JIT) rounds differently.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -95,6 +96,13 @@ def segment_distances(points: Array, segments: Array) -> Array:
     return out
 
 
-def polygon_edges(polygon: Array) -> Array:
-    """The edges (V, 4) of a closed polygon given by its vertices (V, 2) in order."""
-    return np.hstack((polygon, np.roll(polygon, -1, axis=0)))
+def polygon_edges(polygons: Sequence[Array]) -> Array:
+    """The edges (E, 4) of closed polygons, each given by its vertices (V, 2) in order: polygon
+    after polygon, from each vertex to the next (from the last to the first)."""
+    if len(polygons) == 0:
+        return np.zeros((0, 4))
+    vertices = np.concatenate(polygons)
+    ends = np.cumsum([len(p) for p in polygons])
+    following = np.arange(1, len(vertices) + 1)
+    following[ends - 1] = np.concatenate(([0], ends[:-1]))
+    return np.hstack((vertices, vertices[following]))
