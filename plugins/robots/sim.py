@@ -101,9 +101,12 @@ def lag_integrals(rate: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, 
     safe = np.where(small, 1.0, z)
     powers = (-z[:, None]) ** np.arange(TERMS)
     factorials = np.cumprod(np.arange(1.0, TERMS + 3))  # 1!, 2!, ...
-    phi = np.where(small, powers @ (1 / factorials[:TERMS]), -np.expm1(-safe) / safe)
+    # row sums, not a matrix product: BLAS's order of addition changes with the batch size
+    phi = np.where(small, np.sum(powers / factorials[:TERMS], axis=1), -np.expm1(-safe) / safe)
     psi = np.where(
-        small, powers @ (1 / factorials[1 : TERMS + 1]), (safe + np.expm1(-safe)) / safe**2
+        small,
+        np.sum(powers / factorials[1 : TERMS + 1], axis=1),
+        (safe + np.expm1(-safe)) / safe**2,
     )
     return np.exp(-z), dt * phi, dt * dt * psi
 
