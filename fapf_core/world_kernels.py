@@ -269,7 +269,10 @@ def nearest_obstacles(
             best, bx, by = math.inf, 0.0, 0.0
             for e in range(w.groups[g, 0], w.groups[g, 0] + w.groups[g, 1]):
                 x, y = nearest_point(px, py, seg[e, 0], seg[e, 1], seg[e, 2], seg[e, 3])
-                d = np.hypot(px - x, py - y)
+                dx, dy = px - x, py - y
+                if dx * dx + dy * dy > best * best * cellgrid.WIDER:  # farther, even by hypot
+                    continue
+                d = np.hypot(dx, dy)
                 if d < best or e == w.groups[g, 0]:  # the first nearest, as argmin
                     best, bx, by = d, x, y
             dist[b, n + g], near[b, n + g, 0], near[b, n + g, 1] = best, bx, by
