@@ -7,6 +7,7 @@ MAX_TRIALS = 100_000  # trials of one study: schemes x sweep combinations x scen
 MAX_WORKERS = 256  # processes of a pool executor
 MAX_SEED = 2**63 - 1  # seeds are int64
 MIN_DT = 1e-4  # s, the shortest control period
+MAX_GRID_CELLS = 512 * 512  # cells of a scenario's occupancy grid
 
 
 def check_steps(time_limit: float, dt: float) -> str:

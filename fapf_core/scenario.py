@@ -10,6 +10,7 @@ import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
 from .errors import ConfigError, did_you_mean
+from .limits import MAX_GRID_CELLS
 from .tomlio import DataModel, Integer, Number, invalid, read_toml
 
 Point = tuple[Number, Number]
@@ -80,6 +81,10 @@ class Grid(DataModel):
     @model_validator(mode="after")
     def _rectangular(self) -> Grid:
         width = len(self.rows[0])
+        if width * len(self.rows) > MAX_GRID_CELLS:
+            raise ValueError(
+                f"{len(self.rows)} x {width} cells; at most {MAX_GRID_CELLS:,} (512 x 512)"
+            )
         for r, row in enumerate(self.rows):
             if len(row) != width:
                 raise ValueError(f"row {r} has {len(row)} cells, row 0 has {width}: rows differ")

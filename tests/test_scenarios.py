@@ -84,6 +84,11 @@ def test_the_paper_scenarios_ship_and_say_where_their_layout_comes_from():
         ),
         (GOOD + '[grid]\nresolution = 1\nrows = ["#.", "#"]\n', "grid", "rows differ"),
         (
+            GOOD + f"[grid]\nresolution = 0.01\nrows = {['.' * 1000] * 1000}\n",
+            "grid",
+            "1000 x 1000 cells; at most 262,144",
+        ),
+        (
             GOOD + '[grid]\norigin = [9, 9]\nresolution = 1\nrows = ["#"]\n',
             "",
             "inside an occupied grid cell",
