@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fapf_plugins.scenarios.gen import FAMILIES
-from fapf_testing import episode, run_cli
+from fapf_testing import clearance, episode, run_cli
 
 from fapf_core.episode import REASONS
 from fapf_core.errors import ConfigError
@@ -56,7 +56,7 @@ def passable(sc, step: float) -> bool:
         points = start + step * np.array(cells).reshape(-1, 2)
         ok = np.zeros(len(points), dtype=bool)
         box = np.logical_and(points > lo, points < hi).all(axis=1)
-        ok[box] = world.clearance(points[box], 0.0) >= FOOTPRINT + step / 2 - 1e-9
+        ok[box] = clearance(world, points[box], 0.0) >= FOOTPRINT + step / 2 - 1e-9
         if (np.linalg.norm(points[ok] - sc.goal.position, axis=1) <= step).any():
             return True
         wave = [cell for cell, free in zip(cells, ok, strict=True) if free]
@@ -109,7 +109,7 @@ def test_every_world_is_valid_with_room_at_start_and_goal(family):
         world = World.from_scenario(sc)
         points = np.array([sc.start.pose[:2], sc.goal.position])
         times = np.linspace(0, sc.time_limit, 60) if sc.moving else [0.0]
-        room = min(world.clearance(points, t).min() for t in times)
+        room = min(clearance(world, points, t).min() for t in times)
         assert room >= FOOTPRINT + MARGIN - 1e-6, (label, room)
         x0, y0, x1, y1 = sc.bounds
         inside = (points > np.array([x0, y0]) + FOOTPRINT) & (
@@ -180,7 +180,7 @@ def test_traps_of_each_shape_stand_in_the_way_from_a_start_inside_or_in_front():
         start, goal = np.array(sc.start.pose[:2]), np.array(sc.goal.position)
         world = World.from_scenario(sc)
         way = start + np.linspace(0, 1, 400)[:, None] * (goal - start)
-        assert world.clearance(way, 0.0).min() < FOOTPRINT, label  # no straight way through
+        assert clearance(world, way, 0.0).min() < FOOTPRINT, label  # no straight way through
         bearing = np.arctan2(*(goal - start)[::-1])
         cos, sin = np.array([[np.cos(bearing)]]), np.array([[np.sin(bearing)]])
         hit = world.scan(start[None], cos, sin, 0.0)[0][0, 0]
