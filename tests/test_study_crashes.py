@@ -122,7 +122,7 @@ def test_a_runner_killed_in_process_is_named_by_the_next_run(tmp_path, saboteur)
     first = _run(path, saboteur)
     assert first.returncode == 7
     second = _run(path, saboteur)
-    assert "the previous run died while running trials SAB / " in second.stderr
+    assert "the previous run died while running SAB / " in second.stderr
     assert "seed 0" in second.stderr
 
 

@@ -143,9 +143,12 @@ def run_study(
     the study file's) or is one already open, which is used and left open for its caller.
     """
     store = StudyStore(study.out_dir(out))
-    for died in store.clear_stale():
-        warnings.warn(f"{study.name}: the previous run died while running {died}", stacklevel=2)
+    died = store.clear_stale()
     done = store.done_ids()
+    unfinished = [label for trial_id, label in died.items() if trial_id not in done]
+    if unfinished:
+        trials = "; ".join(unfinished)
+        warnings.warn(f"{study.name}: the previous run died while running {trials}", stacklevel=2)
     pending = [t for t in study.trials if t.trial_id not in done]
     skipped = len(study.trials) - len(pending)
     summary = RunSummary(store.root, len(study.trials), skipped, 0, 0, False)

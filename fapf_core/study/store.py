@@ -18,7 +18,9 @@ has its trajectories and frames.  A trial counts as done once its row exists.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import json
 import os
 import uuid
 from collections.abc import Iterable, Sequence
@@ -76,17 +78,18 @@ class StudyStore:
         self.traj_dir = self.root / "trajectories"
         self.frames_dir = self.root / "frames"
 
-    def clear_stale(self) -> list[str]:
+    def clear_stale(self) -> dict[str, str]:
         """Remove what dead processes left (temporary parts, running marks); the trials that
-        were running when one died, as text."""
-        died = []
+        were running when one died (trial id -> scheme / scenario / seed)."""
+        died: dict[str, str] = {}
         for folder in (self.trials_dir, self.traj_dir, self.frames_dir):
             for tmp in folder.glob(".tmp-*") if folder.is_dir() else []:
                 if not _alive(_pid_of(tmp.name)):
                     tmp.unlink(missing_ok=True)
         for mark in self.root.glob(".running-*.json") if self.root.is_dir() else []:
             if not _alive(_pid_of(mark.name)):
-                died.append(mark.read_text())
+                with contextlib.suppress(ValueError):  # a mark cut short by the kill
+                    died.update(json.loads(mark.read_text()))
                 mark.unlink(missing_ok=True)
         return died
 
@@ -128,6 +131,9 @@ def _alive(pid: int) -> bool:
         return False
     except PermissionError:
         return True
+    stat = Path(f"/proc/{pid}/stat")  # a killed worker may linger as a zombie: it is gone
+    with contextlib.suppress(OSError, IndexError):
+        return stat.read_text().rsplit(")", 1)[1].split()[0] != "Z"
     return True
 
 
@@ -141,9 +147,11 @@ class Breadcrumb:
         from .worker import run_batch
 
         mark = self.root / f".running-{os.getpid()}.json"
-        trials = [f"{t.scheme} / {t.scenario_label} / seed {t.seed}" for t in task.trials]
+        trials = {
+            t.trial_id: f"{t.scheme} / {t.scenario_label} / seed {t.seed}" for t in task.trials
+        }
         try:
-            mark.write_text("trials " + "; ".join(trials))
+            mark.write_text(json.dumps(trials))
         except OSError:  # a remote worker without the output folder
             return run_batch(task)
         try:
