@@ -302,13 +302,18 @@ def test_failing_trials_become_error_rows_and_the_study_goes_on(tmp_path):
 
 
 def test_timeout_rows(tmp_path):
-    path = write_study(tmp_path, limit=60.0)
-    # a 60 s episode takes longer than 1 ms even alone, as each trial is retried after a timeout
-    path.write_text(path.read_text().replace("max_batch = 32", "max_batch = 32\ntimeout = 0.001"))
+    path = write_study(tmp_path, limit=600.0)
+    # episodes that never end early (a goal tolerance no robot meets, no stall) run 12,000
+    # periods: longer than the timeout even alone, as each trial is retried after a timeout
+    for name in ("a.toml", "b.toml"):
+        scenario = tmp_path / name
+        scenario.write_text(scenario.read_text().replace("tolerance = 0.2", "tolerance = 1e-6"))
+    text = path.read_text().replace("max_batch = 32", "max_batch = 32\ntimeout = 0.05")
+    path.write_text(text.replace("[output]", "[loop]\nstall_time = 1000.0\n\n[output]"))
     run_study(load_study_file(path), progress=False)
     table = fapf_core.load_study(path)
     assert (table["status"] == "timeout").all()
-    assert table["error"].str.contains("timeout of 0.001 s").all()
+    assert table["error"].str.contains("timeout of 0.05 s").all()
 
 
 # ---------------------------------------------------------------- status and report
