@@ -35,7 +35,8 @@ def _per_item_flc(n: int) -> Mamdani:
     return pd_flc(*(centres_from_ratios(*r.T) for r in ratios))
 
 
-def _incomplete() -> Mamdani:
+def incomplete_avoidance_system() -> Mamdani:
+    """Three rules over the avoidance layer's inputs: where none fires, the default 0.25."""
     out = Variable(
         "risk",
         0.0,
@@ -52,7 +53,10 @@ def _incomplete() -> Mamdani:
 def test_kernel_item_by_item_equals_the_batch_call():
     """Per-item parameters (tables made at once) and a rule base with empty sets."""
     rng = np.random.default_rng(1)
-    for system, lo, hi in ((_per_item_flc(4), -1.2, 1.2), (_incomplete(), -0.2, 1.2)):
+    for system, lo, hi in (
+        (_per_item_flc(4), -1.2, 1.2),
+        (incomplete_avoidance_system(), -0.2, 1.2),
+    ):
         x0, x1 = rng.uniform(lo, hi, (2, 4))
         batch = system(x0, x1)
         assert np.array_equal(_each(_partition(system).packed, x0, x1), batch)

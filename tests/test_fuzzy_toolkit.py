@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fapf_plugins.planners.avoidance import distance_variable
+from test_fuzzy_partition import incomplete_avoidance_system
 
 from fapf_core.errors import ConfigError
 from fapf_core.fuzzy import defuzz
@@ -243,18 +243,7 @@ def test_partition_path_at_breakpoints_and_outside_the_universe(c3):
 def test_partition_path_with_an_incomplete_rule_base():
     """The avoidance layer's inputs (shoulders reaching past [0, 1]) and rules missing: where
     none fires the default comes out, as on the grid; elsewhere the same values."""
-    out = Variable(
-        "risk",
-        0.0,
-        1.0,
-        {f"L{i}": MF.make("tri", c - 0.5, c, c + 0.5) for i, c in enumerate((0.0, 0.5, 1.0))},
-    )
-    rules = [(("Near", "Near"), "L2"), (("Near", "Far"), "L1"), (("Far", "Medium"), "L0")]
-    labels = ("Near", "Medium", "Far")
-    base = RuleBase.from_rules(rules, (labels, labels), out.labels, complete=False)
-    system = Mamdani(
-        [distance_variable("front"), distance_variable("side")], out, base, default=0.25
-    )
+    system = incomplete_avoidance_system()
     assert system.fast_path == "partition"
     x = np.random.default_rng(8).uniform(-0.2, 1.2, (2, 4000))
     fast = system(*x)
