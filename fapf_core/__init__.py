@@ -6,6 +6,7 @@ from .episode import EpisodeResult, LoopSettings, run_episode
 from .errors import ConfigError, FapfError, PluginError, PluginWarning
 from .interfaces import (
     Command,
+    Compiled,
     Context,
     Controller,
     Observation,
@@ -28,6 +29,7 @@ except PackageNotFoundError:  # running from a source tree that was never instal
 
 __all__ = [
     "Command",
+    "Compiled",
     "ConfigError",
     "Context",
     "Controller",

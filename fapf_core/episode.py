@@ -8,12 +8,14 @@ fapf_core.stall), when a planner's reference or a controller's command is not fi
 time limit ("timeout").
 
 A period's bookkeeping of the whole batch (metrics, stall detection, endings) is one compiled
-call; an episode that ended keeps its values while the batch steps on without it.
+call (fapf_core.endings); an episode that ended keeps its values while the batch steps on
+without it.  The first period runs in Python, calling each plugin's methods; the rest run in
+the compiled loop (fapf_core.fused) when every plugin has kernels for its period and no
+trajectory is recorded, else in Python too.  Both give the same results bit for bit.
 """
 
 from __future__ import annotations
 
-import math
 import warnings
 from dataclasses import dataclass, field
 from typing import Any
@@ -21,13 +23,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from . import metrics, stall
+from . import endings
+from .fused import compiled_loop
 from .interfaces import BatchPlugin, Controller, Observation, Planner, Reference, Robot, Truth
-from .jit import kernel
 from .scenario import Scenario
 
 Array = np.ndarray
-REASONS = ("goal", "collision", "out_of_bounds", "stall", "timeout", "invalid")
+REASONS = endings.REASONS
 #: column names of the multi-column trajectory arrays
 COLUMNS = {
     "pose": ("x", "y", "theta"),
@@ -99,70 +101,6 @@ def _check_batch(plugins: list[BatchPlugin]) -> int:
     return plugins[0].batch
 
 
-#: rows of the loop's own state, after the metrics' and the stall detector's: why each episode
-#: ended (0 while it runs, else 1 + its index in REASONS), after how many periods, and its
-#: odometry position error (x, y) at the start of its last period
-REASON, END_STEP, ERROR_X, ERROR_Y = range(4)
-STALL = metrics.ROWS  # first row of the stall detector's state
-ENDS = STALL + stall.ROWS  # first row of the loop's own
-ROWS = ENDS + 4
-GOAL, COLLISION, OUTSIDE, STALLED, TIMEOUT, INVALID = range(1, 7)  # 1 + index in REASONS
-
-
-@kernel
-def _bookkeeping(
-    state: Array,
-    limits: Array,
-    step: int,
-    t: float,
-    goal: Array,
-    pose: Array,
-    collided: Array,
-    clearance: Array,
-    odometry: Array,
-    velocity: Array,
-    ref_v: Array,
-    ref_theta: Array,
-    command: Array,
-) -> int:
-    """One period's metrics, stall detection and endings for every episode still running: the
-    true state at its end (`pose`, `collided`, `clearance`, at time t after `step` periods),
-    what was sensed (`odometry`, `velocity`), aimed for (`ref_*`) and commanded in it.
-    `limits` holds goal tolerance, bounds (x_lo, y_lo, x_hi, y_hi), stall progress, radius
-    and window.
-    Returns how many episodes still run."""
-    acc, headway, ends = state[:STALL], state[STALL:ENDS], state[ENDS:]
-    tolerance, x_lo, y_lo, x_hi, y_hi = limits[0], limits[1], limits[2], limits[3], limits[4]
-    progress, radius, window = limits[5], limits[6], limits[7]
-    running = 0
-    for b in range(state.shape[1]):
-        if ends[REASON, b] != 0.0:
-            continue
-        ends[ERROR_X, b] = odometry[b, 0] - acc[metrics.X, b]
-        ends[ERROR_Y, b] = odometry[b, 1] - acc[metrics.Y, b]
-        finite = math.isfinite(ref_v[b]) and math.isfinite(ref_theta[b])
-        if not (finite and math.isfinite(command[b, 0]) and math.isfinite(command[b, 1])):
-            ends[REASON, b], ends[END_STEP, b] = INVALID, step - 1  # this period did not count
-            continue
-        metrics.accumulate(acc, b, pose, collided, clearance, odometry, velocity, ref_v, ref_theta)
-        x, y = pose[b, 0], pose[b, 1]
-        d_goal = math.hypot(x - goal[0], y - goal[1])
-        stuck = stall.stalled(headway, b, t, x, y, d_goal, progress, radius, window)
-        if d_goal <= tolerance:
-            ends[REASON, b] = GOAL
-        elif collided[b]:
-            ends[REASON, b] = COLLISION
-        elif x < x_lo or y < y_lo or x > x_hi or y > y_hi:
-            ends[REASON, b] = OUTSIDE
-        elif stuck:
-            ends[REASON, b] = STALLED
-        else:
-            running += 1
-            continue
-        ends[END_STEP, b] = step
-    return running
-
-
 class _Recorder:
     """The per-step trajectory, written into (T, B, ...) arrays allocated at the first step."""
 
@@ -196,6 +134,57 @@ class _Recorder:
         return {key: value[:steps] for key, value in self.arrays.items()}
 
 
+class _PythonLoop:
+    """Periods of a batch, each plugin's method in turn; `obs` is the last observation."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        planner: Planner,
+        controller: Controller,
+        state: Array,
+        limits: Array,
+        world: Any,
+        dt: float,
+        recorder: _Recorder | None,
+        truth: Truth,
+    ) -> None:
+        self.robot, self.planner, self.controller = robot, planner, controller
+        self.state, self.limits, self.dt, self.recorder = state, limits, dt, recorder
+        self.goal_at, self.truth = world.goal_at, truth
+
+    def run(self, first: int, last: int) -> tuple[int, bool]:
+        """Periods first .. last - 1, or until every episode ended; returns the periods done
+        and whether any episode still runs."""
+        for k in range(first, last):
+            obs = self.obs = self.robot.sense()
+            ref = self.planner.plan(obs)
+            cmd = self.controller.control(ref, obs)
+            if self.recorder is not None:
+                self.recorder.add(k, obs, ref, cmd.values, self.truth)
+            self.robot.act(cmd)
+            truth = self.truth = self.robot.truth()
+            t = (k + 1) * self.dt
+            running = endings.bookkeeping(
+                self.state,
+                self.limits,
+                k + 1,
+                t,
+                self.goal_at(t),
+                truth.pose,
+                truth.collided,
+                truth.clearance,
+                obs.pose,
+                obs.velocity,
+                ref.v,
+                ref.theta,
+                cmd.values,
+            )
+            if not running:
+                return k + 1, False
+        return last, True
+
+
 def run_episode(
     scenario: Scenario,
     robot: Robot,
@@ -219,48 +208,21 @@ def run_episode(
             f"footprint radius {ctx.spec.radius[first]:.3f} m); they end at once as collisions",
             stacklevel=2,
         )
-    goal, position = world.goal_at(0.0), truth.pose[:, :2]
-    state = np.zeros((ROWS, batch))
-    state[:STALL] = metrics.start(truth, goal)
-    state[STALL:ENDS] = stall.start(position, np.linalg.norm(position - goal, axis=1))
+    state = endings.start(truth, world.goal_at(0.0))
     limits = np.array(
         [tolerance, *world.bounds[:4], s.stall_progress, s.stall_radius, s.stall_time], float
     )
     limit = scenario.time_limit if s.max_time is None else min(scenario.time_limit, s.max_time)
     steps = max(1, int(round(limit / s.dt)))
     recorder = _Recorder(steps) if s.record else None
-    dt, goal_at = s.dt, world.goal_at
-    for k in range(steps):
-        obs = robot.sense()
-        ref = planner.plan(obs)
-        cmd = controller.control(ref, obs)
-        if recorder is not None:
-            recorder.add(k, obs, ref, cmd.values, truth)
-        robot.act(cmd)
-        truth = robot.truth()
-        t = (k + 1) * dt
-        running = _bookkeeping(
-            state,
-            limits,
-            k + 1,
-            t,
-            goal_at(t),
-            truth.pose,
-            truth.collided,
-            truth.clearance,
-            obs.pose,
-            obs.velocity,
-            ref.v,
-            ref.theta,
-            cmd.values,
-        )
-        if not running:
-            break
-    ends = state[ENDS:]
-    timeout = ends[REASON] == 0
-    ends[REASON, timeout], ends[END_STEP, timeout] = TIMEOUT, k + 1
-    reason = np.array(REASONS, dtype=object)[ends[REASON].astype(int) - 1].astype(str)
-    end_step = ends[END_STEP].astype(int)
+    loop = _PythonLoop(robot, planner, controller, state, limits, world, s.dt, recorder, truth)
+    periods, running = loop.run(0, 1)
+    if running and recorder is None:  # the first period ran in Python: its checks are made
+        compiled = compiled_loop(robot, planner, controller, loop.obs, state, limits, world, s.dt)
+        periods, running = (compiled or loop).run(1, steps)
+    elif running:
+        periods, running = loop.run(1, steps)
+    reason, end_step, result = endings.finish(state, periods, s.dt)
     if np.any(reason == "invalid"):
         first = int(np.argmax(reason == "invalid"))
         warnings.warn(
@@ -269,9 +231,7 @@ def run_episode(
             f"non-finite reference or command (episode {first}, period {end_step[first]})",
             stacklevel=2,
         )
-    odometry_error = np.hypot(ends[ERROR_X], ends[ERROR_Y])
-    result = metrics.finish(state[:STALL], reason, end_step, s.dt, odometry_error)
-    trajectory = {} if recorder is None else recorder.trajectory(k + 1)
+    trajectory = {} if recorder is None else recorder.trajectory(periods)
     return EpisodeResult(
         scenario, result, end_step, ctx.spec.radius, trajectory, robot.episode_log()
     )

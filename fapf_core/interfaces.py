@@ -12,7 +12,7 @@ together.  Angles are radians, counter-clockwise from +x, wrapped to (-pi, pi].
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Literal
 
@@ -100,6 +100,17 @@ class Command:
 
 
 @dataclass(frozen=True)
+class Compiled:
+    """A plugin's control period as compiled kernels (numba) over its own arrays, which the
+    loop's compiled path (fapf_core.fused) calls without returning to Python: `kernels` in the
+    calling convention of the plugin's role, each taking `arrays` first.  Optional: a plugin
+    without one runs in the Python loop, as fast as its own methods."""
+
+    kernels: tuple[Callable[..., Any], ...]
+    arrays: tuple[Any, ...]
+
+
+@dataclass(frozen=True)
 class RobotSpec:
     """The limits a controller and planner need to know, per episode (B,)."""
 
@@ -162,6 +173,12 @@ class Planner(BatchPlugin):
     def plan(self, obs: Observation) -> Reference:
         """One planning step."""
 
+    def compiled(self, obs: Observation) -> Compiled | None:
+        """This planner's period as a kernel `plan(arrays, t, pose, velocity, ir, goal, v,
+        theta)` that writes the reference into v and theta (B,), for a robot whose sensor
+        layout, range and groups stay those of `obs`; None (the default): plan() is called."""
+        return None
+
 
 class Controller(BatchPlugin):
     """Turns a reference and an observation into wheel commands."""
@@ -175,6 +192,12 @@ class Controller(BatchPlugin):
     @abstractmethod
     def control(self, ref: Reference, obs: Observation) -> Command:
         """One control step."""
+
+    def compiled(self, obs: Observation) -> Compiled | None:
+        """This controller's period as a kernel `control(arrays, v, theta, t, pose, velocity,
+        ir, goal, command)` that writes the command (B, 2), of the kind control() returns, into
+        `command`; None (the default): control() is called."""
+        return None
 
 
 @dataclass
@@ -209,6 +232,14 @@ class Robot(BatchPlugin):
     @abstractmethod
     def truth(self) -> Truth:
         """Ground truth for metrics."""
+
+    def compiled(self) -> Compiled | None:
+        """This robot's period as three kernels: `sense(arrays, t, pose, velocity, ir, goal)`
+        fills the observation's arrays as sense() does (its layout, range and groups fixed for
+        the episode), `act(arrays, command)` applies a (B, 2) command of the kind the robot
+        accepts and `truth(arrays, pose, collided, clearance)` fills the truth; None (the
+        default): the methods are called."""
+        return None
 
     def close(self) -> None:  # noqa: B027 - optional hook, most robots hold no resources
         """Release hardware or processes; the default holds none."""

@@ -63,8 +63,9 @@ def _scenario(name: str):
     return scenario
 
 
-def run_case(name: str) -> dict[str, np.ndarray]:
-    """The arrays of one case: trajectory (STEPS, B, ...) and metrics (B,)."""
+def run_case(name: str, record: bool = True) -> dict[str, np.ndarray]:
+    """The arrays of one case: trajectory (STEPS, B, ...) and metrics (B,); the metrics only
+    without `record` (the loop's compiled path, where every plugin has one)."""
     scenario, index = name.split("/")
     planner, planner_params, controller, controller_params, robot_params = SCHEMES[int(index)]
     batch = len(SEEDS)
@@ -74,9 +75,9 @@ def run_case(name: str) -> dict[str, np.ndarray]:
         make("robot", "sim", [robot_params] * batch, seed=SEEDS),
         make("planner", planner, [planner_params] * batch, seed=SEEDS),
         make("controller", controller, [controller_params] * batch, seed=SEEDS),
-        LoopSettings(max_time=STEPS * 0.05),
+        LoopSettings(max_time=STEPS * 0.05, record=record),
     )
-    out = {key: result.trajectory[key] for key in KEYS}
+    out = {key: result.trajectory[key] for key in KEYS if record}
     out.update({f"metric_{key}": np.asarray(result.metrics[key], float) for key in METRICS})
     out["end_step"] = result.end_step.astype(float)
     return out

@@ -378,9 +378,10 @@ def test_a_tuning_stage_feeds_its_tuned_parameters_to_the_trials(tmp_path, capsy
 
 
 def test_a_tuning_stage_runs_on_the_studys_executor_with_the_same_result(tmp_path):
-    """The stage's rollouts go to the executor the trials use (a pool here), not this process."""
+    """The stage's rollouts go to the executor the trials use (a pool, threads), not this
+    process alone."""
     runs = {}
-    for executor in ("inprocess", "pool"):
+    for executor in ("inprocess", "pool", "threads"):
         path = write_study(tmp_path / executor, TUNED)
         args = ["study", "run", str(path), "--executor", executor, "--workers", "2", "--quiet"]
         assert main(args) == 0
@@ -390,11 +391,12 @@ def test_a_tuning_stage_runs_on_the_studys_executor_with_the_same_result(tmp_pat
     assert where == {
         "inprocess": {"name": "inprocess", "workers": 1},
         "pool": {"name": "pool", "workers": 2},
+        "threads": {"name": "threads", "workers": 2},
     }
-    same = ("history", "best", "baseline")
-    for key in same:
-        assert runs["pool"]["provenance"][key] == runs["inprocess"]["provenance"][key]
-    assert runs["pool"]["controller"] == runs["inprocess"]["controller"]
+    for executor in ("pool", "threads"):
+        for key in ("history", "best", "baseline"):
+            assert runs[executor]["provenance"][key] == runs["inprocess"]["provenance"][key]
+        assert runs[executor]["controller"] == runs["inprocess"]["controller"]
 
 
 def test_dask_executor_joins_an_existing_cluster_by_address(tmp_path, reference):

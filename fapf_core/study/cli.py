@@ -95,7 +95,7 @@ def register(sub: Any) -> None:
 
     p = commands.add_parser("run", help="run the pending trials of a study file")
     p.add_argument("file", help="study TOML file")
-    p.add_argument("--executor", help="executor plugin: inprocess, pool (default), dask")
+    p.add_argument("--executor", help="executor plugin: inprocess, pool (default), dask, threads")
     p.add_argument("--workers", type=int, help="worker count (default: all cores)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="existing Dask scheduler")
     p.add_argument(

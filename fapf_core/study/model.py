@@ -8,7 +8,8 @@ Layout (every table but ``[study]`` and ``[schemes.*]`` is optional)::
     [study]            name, description, scenarios, seeds | replicates, out
     [loop]             dt, stall_time, stall_progress
     [output]           trajectories (bool), trajectory_stride
-    [executor]         name (inprocess | pool | dask), workers, scheduler, max_batch, timeout
+    [executor]         name (inprocess | pool | dask | threads), workers, scheduler,
+                       max_batch, timeout
     [params]           role.name = value, applied to every scheme (e.g. robot.ir_noise_std)
     [sweep]            grid = {role.name = [...]}, zip = [{...}], [sweep.sample]
     [sources.<name>]   settings of a scenario source (e.g. the BARN data path)

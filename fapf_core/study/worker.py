@@ -177,8 +177,9 @@ def lost_result(task: BatchTask, reason: str) -> BatchResult:
 def prime(
     scenario: Scenario, plugins: Mapping[str, str], params: Mapping[str, Mapping[str, Any]]
 ) -> None:
-    """Run one control period of one episode here, to load (or compile, when the disk cache is
-    cold) the kernels its plugins use: a process pool forked afterwards inherits them, and
+    """Run two control periods of one episode here (the first in Python, the second in the
+    compiled loop), to load (or compile, when the disk cache is cold) the kernels its plugins
+    use: a process pool forked afterwards inherits them, and
     workers spawned afterwards find them in the cache, instead of each compiling them.
 
     Robots that need hardware are left out.  Errors are ignored: the episode's own run raises
@@ -188,7 +189,9 @@ def prime(
     one = {role: [params[role]] for role in ROLES}
     with warnings.catch_warnings(), contextlib.suppress(Exception):
         warnings.simplefilter("ignore")  # the episode's own run warns
-        rollout(scenario, plugins, one, [0], LoopSettings(record=False, max_time=LoopSettings.dt))
+        rollout(
+            scenario, plugins, one, [0], LoopSettings(record=False, max_time=2 * LoopSettings.dt)
+        )
 
 
 def warm_up(tasks: Iterable[BatchTask]) -> None:

@@ -29,7 +29,7 @@ import numpy as np
 from fapf_core.fuzzy.inference import Mamdani
 from fapf_core.fuzzy.partition import MISSING, Packed, partition_value
 from fapf_core.fuzzy.pd import centres_from_ratios, pd_flc
-from fapf_core.interfaces import Command, Context, Controller, Observation, Reference
+from fapf_core.interfaces import Command, Compiled, Context, Controller, Observation, Reference
 from fapf_core.jit import kernel, wrap
 from fapf_core.mathutil import saturate_forward_first
 from fapf_core.params import Params, param
@@ -145,6 +145,10 @@ class FuzzyController(Controller):
             _control(*args, self._partition.packed, out)
         return Command(out, "torque")
 
+    def compiled(self, obs: Observation) -> Compiled:
+        self._partition.build(np.arange(2 * self.batch))  # all tables: the loop cannot stop
+        return Compiled((fuzzy_step,), (self.episodes, self.state, self._partition.packed))
+
     def inputs_at(self, trajectory: dict[str, Array], step: int) -> dict[str, tuple[Array, Array]]:
         """The (E, DE) each FLC saw at `step` of a recorded episode run with this controller."""
         state = np.zeros((self.batch, 5))
@@ -202,6 +206,25 @@ def _inputs(gains: Array, state: Array, e_v: float, e_t: float) -> Tuple4:
         return gains[0] * e_v, 0.0, gains[3] * e_t, 0.0
     d_v, d_t = e_v - state[0], wrap(e_t - state[1])
     return gains[0] * e_v, gains[1] * d_v, gains[3] * e_t, gains[4] * d_t
+
+
+@kernel
+def fuzzy_step(
+    arrays: tuple[Array, Array, Packed],
+    v_ref: Array,
+    theta_ref: Array,
+    t: Array,
+    pose: Array,
+    velocity: Array,
+    ir: Array,
+    goal: Array,
+    command: Array,
+) -> None:
+    """_control in the calling convention of the loop's compiled path (Controller.compiled),
+    with every FLC table built."""
+    episodes, state, flc = arrays
+    if _control(episodes, state, v_ref, theta_ref, velocity, pose, flc, command):
+        raise RuntimeError("fuzzy: an FLC table is missing in the compiled loop")
 
 
 @kernel

@@ -14,7 +14,7 @@ from typing import Literal
 
 import numpy as np
 
-from fapf_core.interfaces import Command, Context, Controller, Observation, Reference
+from fapf_core.interfaces import Command, Compiled, Context, Controller, Observation, Reference
 from fapf_core.jit import kernel, wrap
 from fapf_core.mathutil import clip, saturate_forward_first
 from fapf_core.params import Params, param
@@ -101,6 +101,26 @@ class PIDController(Controller):
         args = (ref.v, ref.theta, obs.velocity, obs.pose, out)
         _control(self.episodes, self.state, self.dt, self.torque, *args)
         return Command(out, "torque" if self.torque else "wheel_speed")
+
+    def compiled(self, obs: Observation) -> Compiled:
+        return Compiled((pid_step,), (self.episodes, self.state, self.dt, self.torque))
+
+
+@kernel
+def pid_step(
+    arrays: tuple[Array, Array, float, bool],
+    v_ref: Array,
+    theta_ref: Array,
+    t: Array,
+    pose: Array,
+    velocity: Array,
+    ir: Array,
+    goal: Array,
+    command: Array,
+) -> None:
+    """_control in the calling convention of the loop's compiled path (Controller.compiled)."""
+    episodes, state, dt, torque = arrays
+    _control(episodes, state, dt, torque, v_ref, theta_ref, velocity, pose, command)
 
 
 @kernel

@@ -16,7 +16,7 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from fapf_core.interfaces import Context, Observation, Planner, Reference, ray_groups
+from fapf_core.interfaces import Compiled, Context, Observation, Planner, Reference, ray_groups
 from fapf_core.jit import inline, kernel
 from fapf_core.params import Params, param
 
@@ -109,6 +109,12 @@ class PotentialField(Planner):
         extras = {"force": out[FORCE], "obstacles": out[OBSTACLES]}
         return Reference(out[V], out[THETA], extras), out[BRAKE]
 
+    def compiled(self, obs: Observation) -> Compiled | None:
+        if self.use_map:  # the map's nearest obstacles are found in Python each period
+            return None
+        out = np.empty((ROWS, len(obs.ir)))
+        return Compiled((apf_step,), (self.config, *self.inputs(obs)[3:], out))
+
     def inputs(self, obs: Observation) -> Inputs:
         """What the kernels read of an observation: pose, goal, IR readings, sensor layout
         (3, B, K: angles, their cos and sin), range, ray groups, and the map's obstacles
@@ -178,6 +184,23 @@ def apf_kernel(
         v, theta, force, count, brake = apf_episode(b, config, pose, goal, ir, groups, points)
         out[V, b], out[THETA, b], out[FORCE, b] = v, theta, force
         out[OBSTACLES, b], out[BRAKE, b] = count, brake
+
+
+@kernel
+def apf_step(
+    arrays: tuple[Array, Array, Array, Array, Array, Array, Array],
+    t: Array,
+    pose: Array,
+    velocity: Array,
+    ir: Array,
+    goal: Array,
+    v: Array,
+    theta: Array,
+) -> None:
+    """apf_kernel in the calling convention of the loop's compiled path (Planner.compiled)."""
+    config, layout, ir_max, groups, dist, near, out = arrays
+    apf_kernel(config, pose, goal, ir, layout, ir_max, groups, dist, near, out)
+    v[:], theta[:] = out[V], out[THETA]
 
 
 @inline

@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from fapf_core.interfaces import Context, Observation, Reference
+from fapf_core.interfaces import Compiled, Context, Observation, Reference
 from fapf_core.jit import inline, kernel, wrap
 from fapf_core.mathutil import clip
 from fapf_core.params import param
@@ -53,6 +53,7 @@ from .apf import (
 )
 from .avoidance import Systems, avoidance_tables, follow, risk, systems
 
+Array = np.ndarray
 TIE = 0.05  # m or rad: readings closer than this count as equal when choosing a side
 # columns of the packed parameters after the APF's
 AVOID_RANGE, TRIGGER_RISK, STUCK_RATIO, RELEASE_RISK, TURN_RATE, LEAVE_MARGIN, DT = range(
@@ -125,6 +126,14 @@ class FAPF(ModifiedAPF):
             *(p.leave_margin, self.ctx.dt),
         ]
 
+    def compiled(self, obs: Observation) -> Compiled | None:
+        apf = super().compiled(obs)
+        if apf is None:
+            return None
+        config, *inputs, _ = apf.arrays
+        out = np.empty((SIDE + 1, len(obs.ir)))
+        return Compiled((fapf_step,), (config, self.state, *self.tables, *inputs, out))
+
     def plan(self, obs: Observation) -> Reference:
         out = np.empty((SIDE + 1, len(obs.ir)))
         fapf_kernel(self.config, self.state, *self.tables, *self.inputs(obs), out)
@@ -166,6 +175,25 @@ def fapf_kernel(
             v, theta = held_reference(c, s, layer, front, followed, pose[b, 2], brake)
         out[V, b], out[THETA, b], out[FORCE, b], out[OBSTACLES, b] = v, theta, force, count
         out[BRAKE, b], out[RISK, b], out[SIDE, b] = brake, danger, s[SIDE_NOW]
+
+
+@kernel
+def fapf_step(
+    arrays: tuple[Array, Array, Array, Array, Array, Array, Array, Array, Array, Array],
+    t: Array,
+    pose: Array,
+    velocity: Array,
+    ir: Array,
+    goal: Array,
+    v: Array,
+    theta: Array,
+) -> None:
+    """fapf_kernel in the calling convention of the loop's compiled path (Planner.compiled)."""
+    config, state, floats, ints, layout, ir_max, groups, dist, near, out = arrays
+    fapf_kernel(
+        config, state, floats, ints, pose, goal, ir, layout, ir_max, groups, dist, near, out
+    )
+    v[:], theta[:] = out[V], out[THETA]
 
 
 @inline

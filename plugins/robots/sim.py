@@ -18,6 +18,7 @@ from pydantic import model_validator
 from fapf_core import noise
 from fapf_core.interfaces import (
     Command,
+    Compiled,
     Context,
     Observation,
     Robot,
@@ -157,7 +158,8 @@ class SimRobot(Robot):
         self.model = str(p.model[0])
         if set(p.model.tolist()) != {self.model}:
             raise ValueError("sim: all episodes of one batch need the same 'model'")
-        self.world, self.dt, self.t, self.step = World.from_scenario(scenario), dt, 0.0, 0
+        self.world, self.dt = World.from_scenario(scenario), dt
+        self.clock = np.zeros(2)  # t, periods: advanced by the act kernel
         self.ir_angles = p.ir_angles.astype(float)
         self.ir_angles.flags.writeable = False  # shared by every observation
         self.ir_groups = ray_groups(self.ir_angles)
@@ -178,8 +180,25 @@ class SimRobot(Robot):
             accel_max(p),
         )
         self.consts = self._constants(p)
-        kernels.scan(self.x, self.consts, self.t, *self.world.packed)
+        kernels.scan(self.x, self.consts, 0.0, *self.world.packed)
+        self.arrays: kernels.Arrays = (
+            *(self.x, self.consts, self.seeds, self.clock, dt),
+            *(self.model == "dynamic", *self.world.packed),
+        )
         return Context(world=self.world, spec=self.spec, dt=dt, batch=n)
+
+    @property
+    def t(self) -> float:
+        """Time since reset, s."""
+        return float(self.clock[kernels.T])
+
+    @property
+    def step(self) -> int:
+        """Control periods since reset."""
+        return int(self.clock[kernels.STEP])
+
+    def compiled(self) -> Compiled:
+        return Compiled((kernels.sense_step, kernels.act_step, kernels.truth_step), self.arrays)
 
     def _columns(self, start: int, width: int) -> np.ndarray:
         """A view of `width` columns of the state block from `start`."""
@@ -226,8 +245,7 @@ class SimRobot(Robot):
             np.empty((n, 2)),
             self.ir_groups,
         )
-        x, consts, out = self.x, self.consts, (obs.t, obs.pose, obs.velocity, obs.ir, obs.goal)
-        kernels.sense(x, consts, self.seeds, self.step, self.t, *out)
+        kernels.sense_step(self.arrays, obs.t, obs.pose, obs.velocity, obs.ir, obs.goal)
         return obs
 
     def act(self, command: Command) -> None:
@@ -238,12 +256,10 @@ class SimRobot(Robot):
         values = np.asarray(command.values, dtype=float)
         if values.shape != (self.batch, 2):
             raise ValueError(f"sim: command values must be ({self.batch}, 2), got {values.shape}")
-        self.t, self.step = self.t + self.dt, self.step + 1
-        dynamic = self.model == "dynamic"
-        kernels.act(self.x, self.consts, values, self.dt, dynamic, self.t, *self.world.packed)
+        kernels.act_step(self.arrays, values)
 
     def truth(self) -> Truth:
         n = self.batch
         truth = Truth(np.empty((n, 3)), np.empty(n, dtype=bool), np.empty(n))
-        kernels.truth(self.x, self.consts, truth.pose, truth.clearance, truth.collided)
+        kernels.truth_step(self.arrays, truth.pose, truth.collided, truth.clearance)
         return truth

@@ -6,6 +6,9 @@ applies a command for one period (dynamics or kinematics, exact arc, encoders, o
 velocity filter) and scans the world at the new pose and time, noting where the goal is;
 `sense` turns the scan into IR readings (noise, footprint, clipping) and copies out the
 odometry and the goal; `truth` copies out the true pose and the footprint's clearance.
+`sense_step`, `act_step` and `truth_step` are the same in the calling convention of the loop's
+compiled path (fapf_core.fused), over the robot's arrays packed in one tuple (`Arrays`), and
+what SimRobot calls: the clock (t, periods) is advanced in the kernel, as the loop needs.
 """
 
 from __future__ import annotations
@@ -40,6 +43,9 @@ WHEEL_RADIUS, HALF_TRACK, COUNTS_PER_RAD, PER_WHEEL_RADIUS = 7, 8, 9, 10
 COUNT_FORWARD, COUNT_TURN, FILTER_KEEP, FILTER_GAIN = 11, 12, 13, 14  # odometry per count
 ABD = 15  # (15,) the 3 x 5 matrix [Ad Bd] of the dynamic model, row by row
 IR_COS = 30  # (K,) cos, then (K,) sin of the sensor directions relative to the heading
+T, STEP = 0, 1  # the clock: time and periods since reset
+#: what the step kernels take: state, constants, seeds, clock, dt, dynamic model?, world packed
+Arrays = tuple[Array, Array, Array, Array, float, bool, Array, Array]
 
 
 @kernel
@@ -179,3 +185,26 @@ def truth(state: Array, consts: Array, pose: Array, clearance: Array, collided: 
         pose[b] = state[b, POSE : POSE + 3]
         clearance[b] = state[b, CLEARANCE] - consts[b, FOOT]
         collided[b] = clearance[b] < 0
+
+
+@kernel
+def sense_step(
+    arrays: Arrays, times: Array, pose: Array, velocity: Array, ir: Array, goal: Array
+) -> None:
+    """`sense` at the robot's clock."""
+    state, consts, seeds, clock = arrays[0], arrays[1], arrays[2], arrays[3]
+    sense(state, consts, seeds, int(clock[STEP]), clock[T], times, pose, velocity, ir, goal)
+
+
+@kernel
+def act_step(arrays: Arrays, command: Array) -> None:
+    """Advance the clock by one period and `act` under `command` (B, 2)."""
+    state, consts, _, clock, dt, dynamic, values, index = arrays
+    clock[T], clock[STEP] = clock[T] + dt, clock[STEP] + 1
+    act(state, consts, command, dt, dynamic, clock[T], values, index)
+
+
+@kernel
+def truth_step(arrays: Arrays, pose: Array, collided: Array, clearance: Array) -> None:
+    """`truth`."""
+    truth(arrays[0], arrays[1], pose, clearance, collided)
