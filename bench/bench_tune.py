@@ -2,16 +2,17 @@
 
 The issue's case: PSO with 30 particles x 50 iterations, one episode seed (one rollout of
 B = 30 episodes per iteration), every tunable parameter of the `fuzzy` controller, planner
-`fapf`, default objective weights; target <= 10 s on the 2-core machine.  The plugins' methods
-are wrapped with timers (about 1 us per call: with compiled plugins a few % of a period, which
-the wall time includes) to show where the time goes: robot sensing, stepping and ground truth,
-planner, controller, the rest of the loop (metrics, stall and end checks), plugin construction
-and reset, and the optimiser's ask/tell.  Then the same tuning again with its rollouts on a
-process pool (`fapf tune --executor pool`), which must find the same point, and once more with
-adaptive capping (`fapf tune --cap 1.5`): its best point is scored again without the cap, to
-show what the speed costs in the result.  Last, a few iterations of the robust tuning that made
-`studies/tuned/fapf_fc.toml` (four scenarios x two loads x two seeds, 16 particles): in this
-process and on the pool, where each scenario is one rollout and the longest goes first.
+`fapf`, default objective weights; target <= 10 s on the 2-core machine.  Timers (about 1 us
+per call) show where the time goes: the first period of each rollout, in Python (which builds
+the FLC tables its episodes need), the controller's kernels for the compiled loop (all the other
+FLC tables), the compiled loop, plugin construction, and the optimiser's ask/tell.  Then the
+same tuning again with its rollouts on a process pool (`fapf tune --executor pool`) and on
+threads (`--executor threads`: the compiled loop releases the GIL), each of which must find the
+same point, and once more with adaptive capping (`fapf tune --cap 1.5`): its best point is
+scored again without the cap, to show what the speed costs in the result.  Last, a few
+iterations of the robust tuning that made `studies/tuned/fapf_fc.toml` (four scenarios x two
+loads x two seeds, 16 particles): in this process and on the pool, where each scenario is one
+rollout and the longest goes first.
 
     .venv/bin/python bench/bench_tune.py [--iterations 50] [--swarm 30] [--scenario ushape]
                                          [--workers 2] [--cap 1.5]
@@ -34,6 +35,8 @@ from typing import Any
 import numpy as np
 
 import fapf_core.build as build_module
+import fapf_core.episode as episode_module
+import fapf_core.fused as fused_module
 from fapf_core.registry import get_registry
 from fapf_core.study.executor import open_executor
 from fapf_core.tune import prepare, tune
@@ -63,11 +66,9 @@ def instrumented(planner: str, controller: str, optimizer: str) -> Iterator[None
     """Wrap the plugin methods and the objective's rollout/construction with timers."""
     reg = get_registry()
     targets = [
-        (reg.get("robot", "sim"), "sense", "robot sense"),
-        (reg.get("robot", "sim"), "act", "robot act"),
-        (reg.get("robot", "sim"), "truth", "robot truth"),
-        (reg.get("planner", planner), "plan", "planner plan"),
-        (reg.get("controller", controller), "control", "controller control"),
+        (episode_module._PythonLoop, "run", "first period, in Python (FLC tables it needs)"),
+        (reg.get("controller", controller), "compiled", "controller's kernels (all FLC tables)"),
+        (fused_module.CompiledLoop, "run", "compiled loop (the other periods)"),
         (reg.get("optimizer", optimizer), "ask", "optimiser ask"),
         (reg.get("optimizer", optimizer), "tell", "optimiser tell"),
         (build_module, "run_episode", "rollout (run_episode)"),
@@ -100,12 +101,14 @@ def main() -> None:
     print("\n| the same tuning | wall time | speed-up | best point | its fitness |")
     print("|---|---|---|---|---|")
     print(f"| in this process | {wall:.1f} s | 1.00x | | {result.best['fitness']:.4f} |")
-    if args.workers > 1:
-        with open_executor("pool", args.workers, None) as pool:
+    for executor, where in (("pool", "process pool"), ("threads", "threads")):
+        if args.workers < 2:
+            break
+        with open_executor(executor, args.workers, None) as pool:
             pooled, pool_wall = _tune(args, pool)
         same = "the same" if np.array_equal(pooled.optimum.x, result.optimum.x) else "DIFFERENT"
         print(
-            f"| process pool ({args.workers} workers) | {pool_wall:.1f} s | "
+            f"| {where} ({args.workers} workers) | {pool_wall:.1f} s | "
             f"{wall / pool_wall:.2f}x | {same} | {pooled.best['fitness']:.4f} |"
         )
     if args.cap:
@@ -172,9 +175,12 @@ def _uncapped(args: argparse.Namespace, x: np.ndarray) -> float:
 
 def _report(args: argparse.Namespace, result: Any, wall: float) -> None:
     it = result.optimum.iterations
-    steps = CALLS["controller control"]  # one call per loop period, for the whole batch
     loop = TIMES["rollout (run_episode)"]
-    parts = ["robot sense", "robot act", "robot truth", "planner plan", "controller control"]
+    parts = [
+        "first period, in Python (FLC tables it needs)",
+        "controller's kernels (all FLC tables)",
+        "compiled loop (the other periods)",
+    ]
     rest = loop - sum(TIMES[p] for p in parts)
     print(f"\n{platform.processor() or platform.machine()}, Python {platform.python_version()}")
     dims, n = len(result.optimum.x), args.swarm
@@ -183,12 +189,10 @@ def _report(args: argparse.Namespace, result: Any, wall: float) -> None:
     print("| measure | value |\n|---|---|")
     print(f"| wall time | {wall:.1f} s (target <= 10 s) |")
     print(f"| per iteration | {wall / it:.2f} s |")
-    print(f"| loop periods per iteration (batch of {args.swarm}) | {steps / it:.0f} |")
-    print(f"| per loop period (whole batch) | {1e3 * loop / max(steps, 1):.2f} ms |")
     base, best = result.baseline["fitness"], result.best["fitness"]
     print(f"| fitness base -> best | {base:.4f} -> {best:.4f} |")
     print("\n| where the time goes | s | share |\n|---|---|---|")
-    rows = [(p, TIMES[p]) for p in parts] + [("loop rest (metrics, stall, endings)", rest)]
+    rows = [(p, TIMES[p]) for p in parts] + [("rest of the rollout (set-up, metrics)", rest)]
     rows += [(k, TIMES[k]) for k in ("plugin construction", "optimiser ask", "optimiser tell")]
     rows.append(("other (objective, bookkeeping)", wall - loop - sum(t for _, t in rows[-3:])))
     for label, seconds in rows:

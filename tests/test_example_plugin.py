@@ -59,10 +59,44 @@ def test_episodes_run_with_the_installed_plugins(installed, tmp_path):
 
 
 def test_the_installed_plugins_conform(installed):
-    for name in EXAMPLES:
+    for name, count in (("fapf-vortex", 1), ("fapf-smc", 2)):
         out = run_cli("check", name)
         assert out.returncode == 0, out.stdout + out.stderr
-        assert out.stdout.endswith("1 of 1 plugins pass the conformance check\n")
+        assert out.stdout.endswith(f"{count} of {count} plugins pass the conformance check\n")
+
+
+COMPILED_SMC = """
+import numpy as np
+from fapf_core.build import make
+from fapf_core.episode import LoopSettings, run_episode
+from fapf_core.scenario import load_scenario
+
+runs = {}
+for name in ("smc", "smc_jit"):
+    robot = make("robot", "sim", [{"ir_noise_std": 0.02}] * 3, seed=[1, 2, 3])
+    planner = make("planner", "fapf", [{}] * 3, seed=[1, 2, 3])
+    controller = make("controller", name, [{"lam": 3.0}, {}, {"phi_v": 0.5}])
+    ctx = robot.reset(load_scenario("ushape"), 0.05)
+    controller.reset(ctx)
+    print(name, "compiled" if controller.compiled(robot.sense()) else "python")
+    runs[name] = run_episode(load_scenario("ushape"), robot, planner, controller,
+                             LoopSettings(record=False, max_time=10.0))
+for key in ("distance", "mse_azimuth"):
+    print(key, np.max(np.abs(runs["smc"].metrics[key] - runs["smc_jit"].metrics[key])))
+"""
+
+
+def test_the_compiled_example_controller_runs_in_the_compiled_loop(installed):
+    """The example of how an author gets the built-ins' speed: the same law as the numpy SMC,
+    and a kernel for fapf's compiled loop."""
+    out = subprocess.run(
+        [sys.executable, "-c", COMPILED_SMC], capture_output=True, text=True, timeout=600
+    )
+    assert out.returncode == 0, out.stderr
+    lines = dict(line.split(" ", 1) for line in out.stdout.splitlines())
+    assert lines["smc"] == "python" and lines["smc_jit"] == "compiled"
+    # the same law, its heading error wrapped another way: equal to rounding over 200 periods
+    assert float(lines["distance"]) < 1e-6 and float(lines["mse_azimuth"]) < 1e-6
 
 
 def test_the_controller_refuses_a_robot_it_cannot_drive(installed):

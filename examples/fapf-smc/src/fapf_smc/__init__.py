@@ -63,4 +63,6 @@ class SlidingMode(Controller):
 
 @hookimpl
 def fapf_controllers() -> list[type]:
-    return [SlidingMode]
+    from .compiled import CompiledSlidingMode  # it subclasses SlidingMode, defined above
+
+    return [SlidingMode, CompiledSlidingMode]
