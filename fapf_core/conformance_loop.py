@@ -6,7 +6,10 @@ first keeps the defaults, the others are drawn within the declared bounds (integ
 booleans too: studies batch trials that differ only in numbers).  That runs once with the
 default text (Literal) parameters and once per other choice of each.  Every output of the
 plugin's methods is checked as it comes (`conformance_outputs`); then the middle episode runs
-alone, twice: it must give the same outputs both times, and the same as inside the batch.
+alone, twice: it must give the same outputs both times, and the same as inside the batch.  A
+plugin with kernels for the loop's compiled path (`compiled()`) runs the batch through
+`run_episode` twice more, in the Python loop and in the compiled one: both must end every
+episode alike, with the same metrics bit for bit.
 """
 
 from __future__ import annotations
@@ -16,8 +19,9 @@ from typing import Any, Literal, get_args, get_origin
 import numpy as np
 
 from .conformance_outputs import Finding, check_call, outputs, show
+from .episode import LoopSettings, run_episode
 from .errors import ConfigError
-from .interfaces import Context
+from .interfaces import Context, Controller, Planner, Robot
 from .params import Params, ParamSpec, build_params, describe
 from .registry import get_registry
 from .scenario import parse_scenario
@@ -39,6 +43,7 @@ SCENARIO = parse_scenario(
     },
     "conformance scenario",
 )
+BASE_COMPILED = (Robot.compiled, Planner.compiled, Controller.compiled)  # None: no kernels
 Record = list[dict[str, np.ndarray]]  # per step: "call output" -> array, batch axis first
 
 
@@ -111,9 +116,8 @@ class Loop:
         """len(seeds) episodes, `params` the tested plugin's: every step's outputs and the
         findings; stops at the first step with any (broken outputs only upset the partners)."""
         record: Record = []
-        self.batch = len(seeds)
         try:
-            robot, planner, controller, ctx = self._start(params, seeds)
+            robot, planner, controller, ctx = self.start(params, seeds)
             for step in range(STEPS):
                 try:
                     self._step(robot, planner, controller, ctx, record)
@@ -124,9 +128,9 @@ class Loop:
             return record, stop.findings
         return record, []
 
-    def _start(self, params: list[dict[str, Any]], seeds: list[int]) -> tuple[Any, ...]:
+    def start(self, params: list[dict[str, Any]], seeds: list[int]) -> tuple[Any, ...]:
         """The three plugins, reset for the check scenario, and the robot's context."""
-        b = len(seeds)
+        b = self.batch = len(seeds)
         tested = self._call(self.kind, "__init__", self.classes[self.kind], params, seed=seeds)
         if self.kind == "robot":
             robot = tested
@@ -254,6 +258,33 @@ def _run_problems(loop: Loop, params: list[dict[str, Any]]) -> list[str]:
             "own parameters (self.p.x[b], not self.p.x[0]), seed and observations: no reductions "
             "across the batch, no generator shared by the batch (self.rng) for per-episode noise"
         ]
+    return _compiled_problems(loop, params)
+
+
+def _compiled_problems(loop: Loop, params: list[dict[str, Any]]) -> list[str]:
+    """Whether the loop's compiled path gives the episodes the methods give, for a plugin with
+    kernels for it."""
+    if getattr(loop.classes[loop.kind], "compiled", None) in BASE_COMPILED:  # the defaults
+        return []
+    runs = []
+    for record in (True, False):  # the Python loop records; the compiled one runs without
+        settings = LoopSettings(dt=DT, record=record)
+        try:
+            robot, planner, controller, _ = loop.start(params, SEEDS)
+            runs.append(run_episode(SCENARIO, robot, planner, controller, settings))
+        except Exception as exc:
+            where = "in the Python loop" if record else "in the compiled loop (compiled())"
+            return [f"run_episode {where} raised {type(exc).__name__}: {exc}"]
+    methods, kernels = (run.metrics for run in runs)
+    for name, value in methods.items():
+        a, b = np.asarray(value), np.asarray(kernels[name])
+        if not identical(a, b):
+            e = next(i for i in range(len(a)) if not identical(a[i : i + 1], b[i : i + 1]))
+            return [
+                f"compiled() disagrees with the methods: metric {name!r} of episode {e} is "
+                f"{show(a[e])} through them and {show(b[e])} in the compiled loop; the kernels "
+                "compiled() returns must compute what sense/plan/control/act do"
+            ]
     return []
 
 

@@ -12,6 +12,7 @@ from fapf_plugins.robots.sim import SimRobot
 
 from fapf_core import (
     Command,
+    Compiled,
     Context,
     Observation,
     Optimizer,
@@ -22,6 +23,7 @@ from fapf_core import (
     param,
 )
 from fapf_core.errors import ConfigError
+from fapf_core.jit import kernel
 from fapf_core.mathutil import wrap
 from fapf_core.scenario import parse_scenario
 from fapf_core.study.sources import ScenarioSource
@@ -55,6 +57,25 @@ class GoToGoal(Planner):
 
     def lead(self) -> np.ndarray:
         return self.p.lead
+
+
+@kernel
+def _half_speed(arrays, t, pose, velocity, ir, goal, v, theta):
+    """A compiled period that drives at half the speed plan() gives."""
+    gain, v_max = arrays
+    for b in range(len(v)):
+        dx, dy = goal[b, 0] - pose[b, 0], goal[b, 1] - pose[b, 1]
+        v[b] = 0.5 * min(gain[b] * np.hypot(dx, dy), v_max[b])
+        theta[b] = np.arctan2(dy, dx)
+
+
+class CompiledDisagrees(GoToGoal):
+    """Its kernel for the compiled loop is not its plan(): half the speed."""
+
+    name = "compiled_disagrees"
+
+    def compiled(self, obs: Observation) -> Compiled:
+        return Compiled((_half_speed,), (self.p.gain, self.ctx.spec.v_max))
 
 
 class BatchMean(GoToGoal):

@@ -63,6 +63,12 @@ def test_an_episode_that_depends_on_the_others_is_refused(cls):
     assert "plan() Reference." in message  # the first output that differs
 
 
+def test_a_kernel_for_the_compiled_loop_that_is_not_the_method_is_refused():
+    message = refusal("planner", bp.CompiledDisagrees)
+    assert "compiled() disagrees with the methods: metric " in message
+    assert "in the compiled loop; the kernels compiled() returns must compute what" in message
+
+
 def test_an_unwrapped_heading_is_refused():
     message = refusal("planner", bp.Unwrapped)
     assert "plan() Reference.theta = 6.3" in message
