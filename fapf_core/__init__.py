@@ -1,6 +1,7 @@
 """fapf: a plugin-based research framework for mobile-robot path planning and motion control."""
 
 from importlib.metadata import PackageNotFoundError, version
+from typing import Any
 
 from .episode import EpisodeResult, LoopSettings, run_episode
 from .errors import ConfigError, FapfError, PluginError, PluginWarning
@@ -20,7 +21,17 @@ from .interfaces import (
 )
 from .params import Params, param
 from .scenario import Scenario, load_scenario
-from .study.store import load_frames, load_study, load_trajectories
+
+_STORE = ("load_frames", "load_study", "load_trajectories")  # need pandas: imported when used
+
+
+def __getattr__(name: str) -> Any:
+    if name in _STORE:
+        from .study import store
+
+        return getattr(store, name)
+    raise AttributeError(f"module 'fapf_core' has no attribute {name!r}")
+
 
 try:
     __version__ = version("fapf")

@@ -18,15 +18,17 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from . import endings
 from .fused import compiled_loop
 from .interfaces import BatchPlugin, Controller, Observation, Planner, Reference, Robot, Truth
 from .scenario import Scenario
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 Array = np.ndarray
 REASONS = endings.REASONS
@@ -69,12 +71,16 @@ class EpisodeResult:
 
     def metrics_frame(self) -> pd.DataFrame:
         """One row per episode."""
+        import pandas as pd  # imported when a table is asked for: fapf starts faster
+
         frame = pd.DataFrame({k: np.asarray(v) for k, v in self.metrics.items()})
         frame.insert(0, "episode", np.arange(self.batch))
         return frame
 
     def trajectory_frame(self) -> pd.DataFrame:
         """Long format: one row per (episode, step), only the steps each episode ran."""
+        import pandas as pd  # as in metrics_frame
+
         if not self.trajectory:
             raise ValueError("the episode was run with record=False")
         steps = len(self.trajectory["t"])

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.special import expit
 
 Array = np.ndarray
 
@@ -47,6 +46,8 @@ def trapmf(x: Any, a: Any, b: Any, c: Any, d: Any) -> Array:
 
 def sigmf(x: Any, centre: Any, slope: Any) -> Array:
     """Sigmoid crossing 0.5 at `centre`."""
+    from scipy.special import expit  # imported when first drawn or tabulated: a faster start
+
     return expit(slope * (np.asarray(x, dtype=float) - centre))
 
 

@@ -6,9 +6,11 @@ Public entry points: `load_study_file` (validate and expand), `run_study`, and f
 
 from typing import Any
 
-from .store import RUN_COLUMNS, load_frames, load_study, load_trajectories
-
 _LAZY = {
+    "RUN_COLUMNS": ("store", "RUN_COLUMNS"),
+    "load_frames": ("store", "load_frames"),
+    "load_study": ("store", "load_study"),
+    "load_trajectories": ("store", "load_trajectories"),
     "Study": ("expand", "Study"),
     "load_study_file": ("expand", "load_study"),
     "RunSummary": ("runner", "RunSummary"),
@@ -17,7 +19,8 @@ _LAZY = {
 
 
 def __getattr__(name: str) -> Any:
-    """Import the runner only when used: `import fapf_core` stays light."""
+    """Import the runner and the store (pandas) only when used: `import fapf_core` and the
+    plugin registry (which needs this package's base classes) stay light."""
     if name not in _LAZY:
         raise AttributeError(name)
     from importlib import import_module

@@ -36,10 +36,9 @@ import time
 from collections import deque
 from collections.abc import Callable
 from functools import partial
-from typing import Any, ClassVar, Literal, Protocol
+from typing import TYPE_CHECKING, Any, ClassVar, Literal, Protocol
 
 import numpy as np
-import pandas as pd
 import serial
 from pydantic import field_validator, model_validator
 
@@ -49,6 +48,9 @@ from fapf_core.params import Directions, Params, param
 from fapf_core.world import World
 
 from . import serial_link as sl
+
+if TYPE_CHECKING:
+    import pandas as pd
 from .sim import IR_ANGLES, PRESETS
 
 LINK_ERRORS = (serial.SerialException, OSError)
@@ -299,6 +301,8 @@ class SerialRobot(Robot):
         return self.link.frames
 
     def episode_log(self) -> pd.DataFrame:
+        import pandas as pd  # imported when a log is asked for: fapf starts faster
+
         """The frame log as a table keyed like the trajectory (episode 0, step); `fields` is the
         decoded payload as JSON, so that the table stores as Parquet."""
         rows = [{**r, "fields": json.dumps(r["fields"])} for r in self.frames]

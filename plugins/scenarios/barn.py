@@ -15,14 +15,17 @@ from __future__ import annotations
 
 from functools import cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from fapf_core.errors import ConfigError
 from fapf_core.params import Params, param
 from fapf_core.scenario import Scenario, parse_scenario
 from fapf_core.study.sources import ScenarioSource, parse_range
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 CELL = 0.15  # m
 START = (-2.25, 3.0, 1.57)
@@ -107,6 +110,8 @@ class BarnSource(ScenarioSource):
     @classmethod
     def summarise(cls, rows: pd.DataFrame, params: BarnParams, base: Path) -> pd.DataFrame:
         """Per scheme: environments, success and collision rates and the mean BARN score."""
+        import pandas as pd  # imported when a report is made: fapf starts faster
+
         rows = rows[rows["status"] == "ok"].assign(score=cls.scores(rows, params, base))
         groups = rows.groupby("scheme", sort=False)
         return pd.DataFrame(

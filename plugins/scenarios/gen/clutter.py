@@ -16,9 +16,6 @@ from __future__ import annotations
 from functools import cache
 
 import numpy as np
-from scipy import ndimage
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from fapf_core.errors import ConfigError
 from fapf_core.params import param
@@ -65,6 +62,9 @@ def disk(radius: float) -> np.ndarray:
 def _lattice(h: int, w: int, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The 4-connected graph (CSR indices, indptr) of an h x w grid's cells that keep `radius`
     (cells) from its frame, and the cell index array."""
+    from scipy import ndimage  # imported when a clutter world is made: fapf starts faster
+    from scipy.sparse import csr_matrix
+
     frame = np.ones((h, w), bool)
     frame[1:-1, 1:-1] = False
     allowed = ~ndimage.binary_dilation(frame, disk(radius)).ravel()
@@ -79,6 +79,9 @@ def _lattice(h: int, w: int, radius: float) -> tuple[np.ndarray, np.ndarray, np.
 def _cheapest(blocked: np.ndarray, radius: float, start: tuple, goal: tuple) -> list:
     """The 4-connected cells from start to goal, `radius` clear of the frame, that enter the
     fewest `blocked` cells (Dijkstra; a free step costs a thousandth of a blocked one)."""
+    from scipy.sparse import csr_matrix  # imported here: see _lattice
+    from scipy.sparse.csgraph import dijkstra
+
     h, w = blocked.shape
     indices, indptr, index = _lattice(h, w, radius)
     cost = 1.0 + 1000.0 * blocked.ravel()
@@ -92,6 +95,9 @@ def _cheapest(blocked: np.ndarray, radius: float, start: tuple, goal: tuple) -> 
 
 
 def connected(free: np.ndarray, start: tuple, goal: tuple) -> bool:
+    """Whether start and goal lie in one 4-connected region of `free` cells."""
+    from scipy import ndimage  # imported here: see _lattice
+
     labels, _ = ndimage.label(free)
     return bool(labels[start]) and labels[start] == labels[goal]
 
@@ -99,6 +105,8 @@ def connected(free: np.ndarray, start: tuple, goal: tuple) -> bool:
 def guarantee(grid: np.ndarray, field: np.ndarray, radius: float, start: tuple, goal: tuple) -> int:
     """Carve `grid` (inside the `field` mask) until its cells `radius` (cells) clear of every
     filled square join start and goal; the number of cells cleared."""
+    from scipy import ndimage  # imported here: see _lattice
+
     reach = disk(radius)
     blocked = ndimage.binary_dilation(grid, reach)
     if connected(~blocked, start, goal):
