@@ -223,11 +223,13 @@ def run_episode(
     recorder = _Recorder(steps) if s.record else None
     loop = _PythonLoop(robot, planner, controller, state, limits, world, s.dt, recorder, truth)
     periods, running = loop.run(0, 1)
-    if running and recorder is None:  # the first period ran in Python: its checks are made
-        compiled = compiled_loop(robot, planner, controller, loop.obs, state, limits, world, s.dt)
-        periods, running = (compiled or loop).run(1, steps)
-    elif running:
-        periods, running = loop.run(1, steps)
+    if running:  # the first period ran in Python, with its checks; the rest compiled if it can
+        compiled = (
+            None
+            if recorder is not None
+            else compiled_loop(robot, planner, controller, loop.obs, state, limits, world, s.dt)
+        )
+        periods, _ = (compiled or loop).run(1, steps)
     reason, end_step, result = endings.finish(state, periods, s.dt)
     if np.any(reason == "invalid"):
         first = int(np.argmax(reason == "invalid"))

@@ -18,6 +18,7 @@ import hashlib
 import inspect
 import types
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -65,7 +66,7 @@ _loops: dict[tuple[Callable[..., Any], ...], Callable[..., int]] = {}
 def _source(fn: Callable[..., Any]) -> bytes:
     """The source file of a kernel (or of the function it compiles)."""
     path = inspect.getsourcefile(getattr(fn, "py_func", fn))
-    return b"" if path is None else open(path, "rb").read()
+    return b"" if path is None else Path(path).read_bytes()
 
 
 def _compiled_periods(roles: tuple[Callable[..., Any], ...]) -> Callable[..., int]:

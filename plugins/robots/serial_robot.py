@@ -48,10 +48,10 @@ from fapf_core.params import Directions, Params, param
 from fapf_core.world import World
 
 from . import serial_link as sl
+from .sim import IR_ANGLES, PRESETS
 
 if TYPE_CHECKING:
     import pandas as pd
-from .sim import IR_ANGLES, PRESETS
 
 LINK_ERRORS = (serial.SerialException, OSError)
 RX_BUFFER = 64  # bytes: the board's UART receive buffer; never more than this in flight
@@ -301,10 +301,10 @@ class SerialRobot(Robot):
         return self.link.frames
 
     def episode_log(self) -> pd.DataFrame:
-        import pandas as pd  # imported when a log is asked for: fapf starts faster
-
         """The frame log as a table keyed like the trajectory (episode 0, step); `fields` is the
         decoded payload as JSON, so that the table stores as Parquet."""
+        import pandas as pd  # imported when a log is asked for: fapf starts faster
+
         rows = [{**r, "fields": json.dumps(r["fields"])} for r in self.frames]
         cols = ["time_s", "step", "direction", "type", "seq", "fields"]
         return pd.DataFrame(rows, columns=cols).assign(episode=0)[["episode", *cols]]
